@@ -1,0 +1,33 @@
+#pragma once
+// What a contact law sees and returns. The sign conventions are fixed here once:
+//  - normal n: unit vector from the particle (side 1) toward the other body (side 2,
+//    a wall or a second particle);
+//  - overlap > 0 in contact; a normal force is positive in compression;
+//  - V = velocity of side 2's material point at the contact minus velocity of the
+//    particle's surface point there (seed Eq. 3, with Eq. 4 for the rotation);
+//  - the returned force is F^[C], the force the particle exerts on side 2; the particle
+//    receives -F^[C] (seed Eq. 13).
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple {
+
+/// Kinematics of one contact over one step.
+struct ContactKinematics {
+    real overlap = 0;                  ///< normal interpenetration (m), > 0 in contact
+    Vec2 normal = Vec2::UnitY();       ///< unit normal, particle -> other body
+    Vec2 velocity = Vec2::Zero();      ///< V (m/s), for rate terms (dashpots)
+    Vec2 displacement = Vec2::Zero();  ///< relative displacement increment over the step (Eq. 8), for the shear spring
+    real mass = 0;                     ///< effective mass (kg), for damping
+    real radius = 0;                   ///< effective radius (m), for Hertzian laws
+    real dt = 0;                       ///< the step (s)
+};
+
+/// Result of one contact law evaluation.
+struct ContactForce {
+    Vec2 force = Vec2::Zero();  ///< F^[C]: force the particle exerts on the other body (N)
+    real normal = 0;            ///< normal component F^[C].n (N), positive in compression
+    real shear = 0;             ///< tangential component along perp(n) (N)
+    bool sliding = false;       ///< the Coulomb limit was reached this step
+};
+
+}  // namespace dfcouple

@@ -1,0 +1,145 @@
+#pragma once
+// The coupler: runs the staggered explicit step of a discrete domain D and a
+// continuum domain C through an interface I.
+//
+// One call of step(dt) is one continuum step:
+//   1. continuum -> discrete: every wall takes its nodes' positions x_n and velocities;
+//   2. n times (n = substeps): discrete force pass; the wall loads are split onto the
+//      nodes and their impulse (load x dt/n) accumulated; discrete integration by dt/n;
+//   3. discrete -> continuum: each interface node gets the accumulated impulse / dt
+//      as its coupling force;
+//   4. continuum step by dt.
+// With n = 1 this is a single central-difference integrator of the coupled system.
+// With n > 1 the walls stay at x_n during the n substeps: that is a splitting of the
+// coupled Hamiltonian (discrete system with frozen walls, then continuum), so it is
+// symplectic and its energy stays bounded; the continuum receives exactly the sum of
+// the substep impulses. Moving the walls linearly over the window and handing the
+// continuum the average load of the previous window instead lags the load by half a
+// step, and the energy then grows at any step (tests/test_coupler.cpp shows both).
+// A wall's velocity (for dashpots) is that of its nodes; shear springs use the wall's
+// displacement, so the step change of a frozen wall is seen at once.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "dfcouple/core/concepts.hpp"
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/couple/stable_step.hpp"
+
+namespace dfcouple {
+
+struct CouplerOptions {
+    int substeps = 1;               ///< n discrete steps per continuum step, >= 1
+    bool check_stable_step = true;  ///< throw when dt exceeds the coupled estimate (off for stability studies)
+};
+
+/// What one exchange moved across the interface.
+struct ExchangeRecord {
+    real dt = 0;                                  ///< the continuum step (s)
+    real substep_dt = 0;                          ///< the discrete step dt / n (s)
+    int substeps = 1;
+    Vec2 substep_impulse = Vec2::Zero();          ///< sum over substeps of the (scaled) wall loads x dt/n (N s)
+    Vec2 continuum_impulse = Vec2::Zero();        ///< sum over nodes of coupling force x dt (N s)
+    CoupledStableStep stable;                     ///< the estimate at this step
+};
+
+template <DiscreteDomain D, ContinuumDomain C, Interface<D, C> I>
+class Coupler {
+public:
+    Coupler(D& discrete, C& continuum, I& interface, CouplerOptions options = {})
+        : d_(discrete), c_(continuum), i_(interface), opt_(options) {
+        if (opt_.substeps < 1) fail_input("CouplerOptions.substeps", opt_.substeps, "must be >= 1");
+        if constexpr (requires { interface.validate(discrete, continuum); }) interface.validate(discrete, continuum);
+        nodal_.assign(ctraits::node_count(c_), Vec2::Zero());
+        for (const InterfaceElement& e : i_.elements()) {
+            nodes_.push_back(e.node_a);
+            nodes_.push_back(e.node_b);
+        }
+        std::sort(nodes_.begin(), nodes_.end());
+        nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+        stiffness_.assign(nodal_.size(), 0);
+    }
+
+    /// The coupled stable-step estimate for the current contacts (see stable_step.hpp).
+    [[nodiscard]] CoupledStableStep stable_step() const {
+        for (std::size_t n : nodes_) stiffness_[n] = 0;
+        for (const InterfaceElement& e : i_.elements()) {
+            const real k = dtraits::wall_stiffness(d_, e.wall);
+            stiffness_[e.node_a] += k;
+            stiffness_[e.node_b] += k;
+        }
+        real w2 = 0;
+        for (std::size_t n : nodes_) {
+            const real m = ctraits::node_mass(c_, n);
+            if (!(m > 0)) fail_input(fmt::format("continuum node {} mass", n), m, "must be > 0 on an interface node");
+            w2 = std::max(w2, stiffness_[n] / m);
+        }
+        return coupled_stable_step(ctraits::critical_dt(c_), dtraits::critical_dt(d_), w2, opt_.substeps);
+    }
+
+    /// One continuum step of length dt, with `substeps` discrete steps of dt / n.
+    void step(real dt) {
+        if (!(std::isfinite(dt) && dt > 0)) fail_input("Coupler::step dt", dt, "must be finite and > 0");
+        ExchangeRecord rec;
+        rec.stable = stable_step();
+        if (opt_.check_stable_step && dt > rec.stable.window) {
+            throw instability_error(fmt::format(
+                "dfcouple: coupled step dt = {:.6g} s exceeds the stable estimate {:.6g} s (continuum alone {:.6g} s, "
+                "discrete alone {:.6g} s, interface omega^2 {:.6g} 1/s^2, substeps {}); reduce dt or change substeps",
+                dt, rec.stable.window, rec.stable.continuum, rec.stable.discrete, rec.stable.interface_omega2,
+                opt_.substeps));
+        }
+        const int n = opt_.substeps;
+        const real h = dt / n;
+        rec.dt = dt;
+        rec.substep_dt = h;
+        rec.substeps = n;
+
+        i_.apply_kinematics(c_, d_);
+        for (std::size_t k : nodes_) nodal_[k] = Vec2::Zero();
+        for (int s = 0; s < n; ++s) {
+            dtraits::compute_forces(d_);
+            rec.substep_impulse += i_.accumulate_loads(d_, c_, std::span<Vec2>(nodal_), h);
+            dtraits::integrate(d_, h);
+        }
+        for (std::size_t k : nodes_) {
+            const Vec2 f = nodal_[k] / dt;
+            if (!f.allFinite())
+                throw instability_error(fmt::format("dfcouple: coupling force on continuum node {} is not finite "
+                                                    "at step {} (t = {:.6g} s)",
+                                                    k, steps_, time_));
+            ctraits::set_coupling_force(c_, k, f);
+            rec.continuum_impulse += f * dt;
+        }
+        ctraits::step(c_, dt);
+        time_ += dt;
+        ++steps_;
+        last_ = rec;
+    }
+
+    [[nodiscard]] real time() const noexcept { return time_; }
+    [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
+    [[nodiscard]] int substeps() const noexcept { return opt_.substeps; }
+    [[nodiscard]] const ExchangeRecord& last_exchange() const noexcept { return last_; }
+    /// The distinct continuum nodes the interface drives.
+    [[nodiscard]] std::span<const std::size_t> interface_nodes() const noexcept { return nodes_; }
+
+private:
+    using dtraits = discrete_traits<D>;
+    using ctraits = continuum_traits<C>;
+
+    D& d_;
+    C& c_;
+    I& i_;
+    CouplerOptions opt_;
+    std::vector<Vec2> nodal_;
+    std::vector<std::size_t> nodes_;
+    mutable std::vector<real> stiffness_;
+    real time_ = 0;
+    std::size_t steps_ = 0;
+    ExchangeRecord last_;
+};
+
+}  // namespace dfcouple

@@ -1,0 +1,111 @@
+#pragma once
+// The interface elements between a discrete and a continuum domain: each pairs a
+// continuum boundary edge (nodes A-B) with one wall. Kinematics go continuum ->
+// discrete by a consistent map (the wall follows its nodes); loads go discrete ->
+// continuum by a conservative map (the Split policy).
+#include <algorithm>
+#include <array>
+#include <span>
+#include <vector>
+
+#include "dfcouple/core/concepts.hpp"
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/couple/slice.hpp"
+#include "dfcouple/couple/split.hpp"
+
+namespace dfcouple {
+
+/// How often each split branch was taken since the last reset (index: SplitCase).
+using SplitStats = std::array<std::size_t, 6>;
+
+template <class Split = ShapeFunctionSplit, class Slice = PlaneSlice>
+class EdgeWallInterface {
+public:
+    using split_type = Split;
+    using slice_type = Slice;
+
+    explicit EdgeWallInterface(Split split = {}, Slice slice = {}) : split_(split), slice_(slice) { slice_.validate(); }
+
+    /// Pair the continuum edge node_a -> node_b with discrete wall `wall`.
+    void add(std::size_t node_a, std::size_t node_b, std::size_t wall) {
+        if (node_a == node_b) fail_input("interface element node_b", node_b, "must differ from node_a");
+        for (const InterfaceElement& e : elements_)
+            if (e.wall == wall) fail_input("interface element wall", wall, "is already paired with an edge");
+        elements_.push_back({node_a, node_b, wall});
+        nodes_.push_back(node_a);
+        nodes_.push_back(node_b);
+        std::sort(nodes_.begin(), nodes_.end());
+        nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+    }
+
+    [[nodiscard]] std::span<const InterfaceElement> elements() const noexcept { return elements_; }
+    /// The distinct continuum nodes the interface touches, sorted.
+    [[nodiscard]] std::span<const std::size_t> nodes() const noexcept { return nodes_; }
+    [[nodiscard]] const Split& split() const noexcept { return split_; }
+    [[nodiscard]] const Slice& slice() const noexcept { return slice_; }
+    [[nodiscard]] const SplitStats& stats() const noexcept { return stats_; }
+    void reset_stats() noexcept { stats_.fill(0); }
+
+    /// Check every index against the domains and every edge for a non-zero length.
+    template <DiscreteDomain D, ContinuumDomain C>
+    void validate(const D& d, const C& c) const {
+        const std::size_t nw = discrete_traits<D>::wall_count(d);
+        const std::size_t nn = continuum_traits<C>::node_count(c);
+        for (std::size_t e = 0; e < elements_.size(); ++e) {
+            const InterfaceElement& el = elements_[e];
+            require_index(fmt::format("interface element {} wall", e), el.wall, nw);
+            require_index(fmt::format("interface element {} node_a", e), el.node_a, nn);
+            require_index(fmt::format("interface element {} node_b", e), el.node_b, nn);
+            const real L = (continuum_traits<C>::node_position(c, el.node_b) -
+                            continuum_traits<C>::node_position(c, el.node_a))
+                               .norm();
+            if (!(L > 0)) fail_input(fmt::format("interface element {} edge length", e), L, "must be > 0");
+        }
+    }
+
+    /// Continuum -> discrete: each wall takes its nodes' positions and velocities.
+    template <ContinuumDomain C, DiscreteDomain D>
+    void apply_kinematics(const C& c, D& d) const {
+        using ctraits = continuum_traits<C>;
+        for (const InterfaceElement& e : elements_) {
+            discrete_traits<D>::set_wall(d, e.wall,
+                                         WallKinematics{ctraits::node_position(c, e.node_a), ctraits::node_position(c, e.node_b),
+                                                        ctraits::node_velocity(c, e.node_a), ctraits::node_velocity(c, e.node_b)});
+        }
+    }
+
+    /// Discrete -> continuum: adds weight x (nodal forces) of every wall into `nodal`
+    /// (indexed by continuum node). Returns weight x the sum of the scaled wall loads,
+    /// which the nodal additions sum to (the conservation the Split guarantees).
+    template <DiscreteDomain D, ContinuumDomain C>
+    Vec2 accumulate_loads(const D& d, const C& c, std::span<Vec2> nodal, real weight) {
+        using ctraits = continuum_traits<C>;
+        Vec2 total = Vec2::Zero();
+        for (std::size_t k = 0; k < elements_.size(); ++k) {
+            const InterfaceElement& e = elements_[k];
+            const std::span<const WallContact> contacts = discrete_traits<D>::wall_contacts(d, e.wall);
+            const Vec2 a = ctraits::node_position(c, e.node_a);
+            const Vec2 b = ctraits::node_position(c, e.node_b);
+            SplitResult r;
+            try {
+                r = split_(a, b, contacts, slice_);
+            } catch (const instability_error& err) {
+                throw instability_error(fmt::format("{} (interface element {}, wall {})", err.what(), k, e.wall));
+            }
+            ++stats_[static_cast<std::size_t>(r.kind)];
+            nodal[e.node_a] += weight * r.fa;
+            nodal[e.node_b] += weight * r.fb;
+            for (const WallContact& w : contacts) total += slice_.factor(w.point) * w.force;
+        }
+        return weight * total;
+    }
+
+private:
+    Split split_;
+    Slice slice_;
+    std::vector<InterfaceElement> elements_;
+    std::vector<std::size_t> nodes_;
+    SplitStats stats_{};
+};
+
+}  // namespace dfcouple

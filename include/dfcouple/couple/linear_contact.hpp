@@ -1,0 +1,67 @@
+#pragma once
+// The minimal linear contact law (seed Eqs. 2, 8-14): a normal spring with an optional
+// normal dashpot, an incremental shear spring, and a Coulomb limit mu |F_n|. It serves
+// particle-wall contacts of the coupler's tests and is the DEM's linear law.
+#include <cmath>
+
+#include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple {
+
+struct LinearContact {
+    struct params {
+        real kn = 0;       ///< normal stiffness (N/m), > 0
+        real ks = 0;       ///< shear stiffness (N/m), >= 0
+        real mu = 0;       ///< Coulomb friction coefficient, >= 0
+        real damping = 0;  ///< normal damping ratio zeta in [0, 1): dashpot c = 2 zeta sqrt(kn m_eff)
+    };
+    /// Per-contact history: the shear force along perp(n), kept across steps (Eq. 12).
+    struct state {
+        real shear = 0;
+    };
+
+    static void validate(const params& p) {
+        require_positive("LinearContact.kn", p.kn);
+        require_non_negative("LinearContact.ks", p.ks);
+        require_non_negative("LinearContact.mu", p.mu);
+        if (!(p.damping >= 0 && p.damping < 1)) fail_input("LinearContact.damping", p.damping, "must lie in [0, 1)");
+    }
+
+    [[nodiscard]] static real normal_stiffness(const params& p, const ContactKinematics& /*k*/) noexcept { return p.kn; }
+
+    /// F^[C] on the other body. The dashpot is not clipped: with damping the total
+    /// normal force may briefly pull (as LAMMPS's hooke); the Coulomb cap uses it.
+    [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+        ContactForce out;
+        if (k.overlap <= 0) {
+            s.shear = 0;
+            return out;
+        }
+        const Vec2 t = perp(k.normal);
+        real fn = p.kn * k.overlap;                                   // Eq. 2
+        if (p.damping > 0) {                                         // closing (V.n < 0) adds compression
+            fn -= 2 * p.damping * std::sqrt(p.kn * k.mass) * k.velocity.dot(k.normal);
+        }
+        s.shear -= p.ks * k.displacement.dot(t);                     // Eqs. 8-11
+        const real limit = p.mu * std::abs(fn);                      // Eq. 12, with mu |F_n|
+        if (std::abs(s.shear) > limit) {
+            s.shear = std::copysign(limit, s.shear);
+            out.sliding = true;
+        }
+        out.normal = fn;
+        out.shear = s.shear;
+        out.force = fn * k.normal + s.shear * t;
+        return out;
+    }
+
+    /// Elastic energy stored in the contact (J): normal and shear springs.
+    [[nodiscard]] static real energy(const params& p, const state& s, real overlap) noexcept {
+        if (overlap <= 0) return 0;
+        const real es = p.ks > 0 ? 0.5 * s.shear * s.shear / p.ks : 0;
+        return 0.5 * p.kn * overlap * overlap + es;
+    }
+};
+
+}  // namespace dfcouple

@@ -1,0 +1,16 @@
+#pragma once
+// dfcouple: header-only coupled discrete-continuum simulation for geomechanics.
+// The umbrella header; include single parts (<dfcouple/couple/coupler.hpp>, ...) to
+// compile less.
+#include "dfcouple/core/concepts.hpp"
+#include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/core/geometry.hpp"
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/couple/coupler.hpp"
+#include "dfcouple/couple/interface.hpp"
+#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/couple/shape.hpp"
+#include "dfcouple/couple/slice.hpp"
+#include "dfcouple/couple/split.hpp"
+#include "dfcouple/couple/stable_step.hpp"

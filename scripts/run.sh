@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The main job: builds the examples in Release (build/release) and runs the
+# main example, dfcouple_main (examples/main.cpp), with this script's
+# arguments. Build output goes to stderr, so stdout is the example's own.
+# The example runs in the caller's working directory (relative paths in the
+# arguments mean what the caller expects).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="$ROOT/build/release"
+
+bash "$ROOT/scripts/setup.sh"
+
+{
+  cmake -S "$ROOT" -B "$BUILD" \
+    -DCMAKE_BUILD_TYPE=Release \
+    -DDFCOUPLE_BUILD_TESTS=OFF \
+    -DDFCOUPLE_BUILD_EXAMPLES=ON \
+    -DDFCOUPLE_BUILD_BENCH=OFF \
+    -DDFCOUPLE_WERROR=OFF
+  cmake --build "$BUILD" --target dfcouple_main -j2
+} >&2
+
+exec "$BUILD/examples/dfcouple_main" "$@"

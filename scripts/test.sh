@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# The test command. Three stages, each in its own build tree under build/:
+#   1. gcc    (build/test-gcc):   RelWithDebInfo, -Werror, the full ctest suite
+#   2. clang  (build/test-clang): clang++-14, -Werror, tests + header check,
+#                                 ctest -LE "slow|package"
+#   3. asan   (build/test-asan):  g++ Debug -O1, ASan + UBSan,
+#                                 ctest -LE "slow|static" (compile-only checks
+#                                 gain nothing from sanitizers). Warnings are
+#                                 shown but not fatal here: GCC's manual warns
+#                                 of false positives under sanitizers and
+#                                 advises against -Werror with them; stages 1
+#                                 and 2 enforce -Werror.
+# Every stage runs even if an earlier one failed; the script exits non-zero if
+# any failed. The last line printed is stage 1's ctest summary line
+# ("NN% tests passed, N tests failed out of M").
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
+JOBS="${DFCOUPLE_JOBS:-2}"
+LOGS="$ROOT/build/test-logs"
+
+bash "$ROOT/scripts/setup.sh"
+mkdir -p "$LOGS"
+
+start_all=$SECONDS
+declare -A result summary elapsed
+stages=(gcc clang asan)
+
+banner() {
+  echo
+  echo "=================================================================="
+  echo "== $*"
+  echo "=================================================================="
+}
+
+# run_ctest <stage> <build dir> <ctest args...>: runs ctest, tees its output
+# into the stage log and keeps the summary line. Returns ctest's status.
+run_ctest() {
+  local stage=$1 dir=$2
+  shift 2
+  local log="$LOGS/ctest-$stage.log"
+  local rc=0
+  ctest --test-dir "$dir" --output-on-failure -j"$JOBS" "$@" 2>&1 | tee "$log" || rc=$?
+  local line
+  line=$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' "$log" | tail -n 1 || true)
+  if [[ -z "$line" ]]; then
+    line="(no ctest summary: see $log)"
+    ((rc != 0)) || rc=1
+  fi
+  summary[$stage]=$line
+  return "$rc"
+}
+
+# Each stage function chains its steps with `|| return 1` (set -e does not
+# apply inside a function called from a condition).
+stage_gcc() {
+  local dir="$ROOT/build/test-gcc"
+  cmake -S "$ROOT" -B "$dir" \
+    -DCMAKE_CXX_COMPILER=g++ \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DDFCOUPLE_WERROR=ON \
+    -DDFCOUPLE_SANITIZE=OFF \
+    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
+  cmake --build "$dir" -j"$JOBS" || return 1
+  run_ctest gcc "$dir" || return 1
+}
+
+stage_clang() {
+  local dir="$ROOT/build/test-clang"
+  cmake -S "$ROOT" -B "$dir" \
+    -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DDFCOUPLE_WERROR=ON \
+    -DDFCOUPLE_SANITIZE=OFF \
+    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
+  cmake --build "$dir" -j"$JOBS" || return 1
+  cmake --build "$dir" -j"$JOBS" --target dfcouple_header_check || return 1
+  run_ctest clang "$dir" -LE "slow|package" || return 1
+}
+
+stage_asan() {
+  local dir="$ROOT/build/test-asan"
+  cmake -S "$ROOT" -B "$dir" \
+    -DCMAKE_CXX_COMPILER=g++ \
+    -DCMAKE_BUILD_TYPE=Debug \
+    "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" \
+    -DDFCOUPLE_WERROR=OFF \
+    -DDFCOUPLE_SANITIZE=ON \
+    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=OFF -DDFCOUPLE_BUILD_BENCH=OFF || return 1
+  cmake --build "$dir" -j"$JOBS" || return 1
+  local -x ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
+  local -x UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+  run_ctest asan "$dir" -LE "slow|static" || return 1
+}
+
+declare -A titles=(
+  [gcc]="stage 1/3: g++ RelWithDebInfo -Werror, full ctest (build/test-gcc)"
+  [clang]="stage 2/3: clang++-14 -Werror, ctest -LE \"slow|package\" (build/test-clang)"
+  [asan]="stage 3/3: g++ Debug -O1 ASan+UBSan (no -Werror), ctest -LE \"slow|static\" (build/test-asan)"
+)
+
+failed=0
+for stage in "${stages[@]}"; do
+  banner "${titles[$stage]}"
+  summary[$stage]="(stage failed before ctest ran)"
+  t0=$SECONDS
+  if "stage_$stage"; then
+    result[$stage]=PASS
+  else
+    result[$stage]=FAIL
+    failed=1
+  fi
+  elapsed[$stage]=$((SECONDS - t0))
+done
+
+banner "summary ($((SECONDS - start_all)) s)"
+for stage in "${stages[@]}"; do
+  printf '%-6s %-4s %4ss  %s\n' "$stage" "${result[$stage]}" "${elapsed[$stage]}" "${summary[$stage]}"
+done
+if ((failed)); then
+  echo "test.sh: FAILED (see the stages above; logs in $LOGS)"
+else
+  echo "test.sh: all stages passed"
+fi
+# Last line: stage 1's (the full gcc run's) ctest summary line.
+echo "${summary[gcc]}"
+exit "$failed"

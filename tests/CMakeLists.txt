@@ -1,0 +1,42 @@
+# dfcouple's test suite. Other engineers register their tests in couple.cmake
+# and io.cmake (included at the end) with the helpers of
+# cmake/dfcoupleTesting.cmake:
+#   dfcouple_add_catch(NAME <n> FILTER "<catch spec>" LABELS <l>... [ENV ...] [FIXTURES_* ...])
+#   dfcouple_add_compile_test(NAME <n> SOURCE static/<f>.cpp [WILL_FAIL REGEX "<pattern>"])
+find_package(Catch2 2.13 REQUIRED)
+include(dfcoupleTesting)
+include(dfcouplePackageTests)
+
+# Catch2's main, compiled once.
+add_library(dfcouple_catch_main STATIC main.cpp)
+target_link_libraries(dfcouple_catch_main PUBLIC Catch2::Catch2)
+target_compile_features(dfcouple_catch_main PUBLIC cxx_std_20)
+dfcouple_project_options(dfcouple_catch_main)
+
+# One test executable from all tests/test_*.cpp (few, large translation units).
+file(GLOB DFCOUPLE_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+list(SORT DFCOUPLE_TEST_SOURCES)
+add_executable(dfcouple_tests ${DFCOUPLE_TEST_SOURCES})
+target_link_libraries(dfcouple_tests PRIVATE dfcouple::dfcouple dfcouple_catch_main)
+dfcouple_project_options(dfcouple_tests)
+# Only test_package.cpp needs the configured version (so a version bump does
+# not rebuild every test).
+set_property(SOURCE test_package.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  DFCOUPLE_CMAKE_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
+  DFCOUPLE_CMAKE_VERSION_MINOR=${PROJECT_VERSION_MINOR}
+  DFCOUPLE_CMAKE_VERSION_PATCH=${PROJECT_VERSION_PATCH}
+  DFCOUPLE_CMAKE_VERSION="${PROJECT_VERSION}")
+
+# ---- package: version round trip, find_package and add_subdirectory consumers
+dfcouple_add_catch(NAME package.version FILTER "[package]" LABELS package)
+dfcouple_add_package_tests()
+
+# ---- static: every public header stands alone; compile-time checks
+dfcouple_add_header_check()
+dfcouple_add_compile_test(NAME static.version_ok SOURCE static/version_ok.cpp)
+dfcouple_add_compile_test(NAME static.version_fail SOURCE static/version_fail.cpp
+  WILL_FAIL REGEX "dfcouple_expected_failure")
+
+# ---- the other engineers' registrations
+include(${CMAKE_CURRENT_SOURCE_DIR}/couple.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake OPTIONAL)
