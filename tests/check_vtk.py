@@ -182,7 +182,8 @@ def check_series(folder):
     sets = root.findall("./Collection/DataSet")
     expect(len(sets) == 2, f"{path}: {len(sets)} datasets, expected 2")
     for s, ds in enumerate(sets):
-        expect(float(ds.get("timestep")) == 0.5 * s, f"{path}: dataset {s} at t = {ds.get('timestep')}, expected {0.5 * s}")
+        t = float(ds.get("timestep"))
+        expect(t == 0.5 * s, f"{path}: dataset {s} at t = {t}, expected {0.5 * s}")
         expect(ds.get("part") == "0", f"{path}: dataset {s} part {ds.get('part')}, expected 0")
         file = os.path.join(os.path.dirname(path), ds.get("file"))
         out = read(vtkXMLPolyDataReader, file)

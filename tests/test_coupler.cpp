@@ -143,6 +143,8 @@ TEST_CASE("coupled oscillation period matches the two-body mass-spring value", "
         const double y_eq = s.y_node_eq + r - s.delta_eq;
         const double Tm = measured_period(s, cpl, dt, static_cast<int>(12 * T / dt), y_eq);
         INFO((high ? "high" : "low") << " mode: analytic " << T << " s, measured " << Tm << " s, dt " << dt);
+        std::printf("[couple] %s mode: period analytic %.6g s, measured %.6g s, relative error %.2e\n",
+                    high ? "high" : "low", T, Tm, std::abs(Tm / T - 1));
         CHECK(std::abs(Tm / T - 1) < 0.005);
     }
 }
@@ -209,6 +211,8 @@ TEST_CASE("exchange conserves momentum and hands over exactly the substep impuls
         const Vec2 fdm_side = s.fdm.received_impulse(0) + s.fdm.received_impulse(1);
         REQUIRE(dem_side.norm() > 0.5);  // the bounce did happen
         const double books = (dem_side - fdm_side).norm() / dem_side.norm();
+        std::printf("[couple] substeps %d: momentum drift %.2e, per-step impulse mismatch %.2e, DEM/FDM impulse books "
+                    "%.2e\n", n, worst_p, worst_j, books);
         INFO("substeps " << n << ": momentum drift " << worst_p << ", per-step impulse mismatch " << worst_j
                          << ", books " << books);
         CHECK(worst_p <= 1e-12);

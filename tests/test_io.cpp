@@ -37,7 +37,8 @@ namespace {
 /// $DFCOUPLE_TEST_OUT/<sub>, created if needed (a temp folder when the variable is unset).
 fs::path out_dir(const std::string& sub) {
     const char* env = std::getenv("DFCOUPLE_TEST_OUT");
-    const fs::path base = env != nullptr && *env != '\0' ? fs::path(env) : fs::temp_directory_path() / "dfcouple_test_out";
+    const fs::path base =
+        env != nullptr && *env != '\0' ? fs::path(env) : fs::temp_directory_path() / "dfcouple_test_out";
     const fs::path dir = base / sub;
     fs::create_directories(dir);
     return dir;
@@ -151,7 +152,9 @@ TEST_CASE("CsvWriter checks and quotes column names", "[io]") {
     const fs::path path = out_dir("io") / "names.csv";
     CHECK_THROWS_AS(CsvWriter(path, {}), dfcouple::input_error);
     CHECK_THAT(message_of<dfcouple::input_error>([&] { CsvWriter(path, {"a", ""}); }), Contains("column 1"));
-    CHECK_THAT(message_of<dfcouple::input_error>([&] { CsvWriter(path, {"a", "b", "a"}); }),
+    CHECK_THAT(message_of<dfcouple::input_error>([&] {
+                   CsvWriter(path, {"a", "b", "a"});
+               }),
                Contains("'a' appears twice"));
     {
         CsvWriter w(path, {"sigma_v [kPa]", "a,b", "say \"hi\""});
@@ -236,7 +239,8 @@ TEST_CASE("VtpWriter writes particles with point fields and contacts with cell f
     CHECK_THAT(text, Contains("<DataArray type=\"Float64\" Name=\"radius\" NumberOfComponents=\"1\" format=\"ascii\">\n"
                               "0.001\n0.002\n0.003\n0.004\n0.005\n</DataArray>"));
     CHECK_THAT(text, Contains("Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n0.5 -0 0\n0.5 -0.25 0\n"));
-    CHECK_THAT(text, Contains("type=\"Int64\" Name=\"clump\" NumberOfComponents=\"1\" format=\"ascii\">\n0\n0\n1\n1\n2\n"));
+    CHECK_THAT(text,
+               Contains("type=\"Int64\" Name=\"clump\" NumberOfComponents=\"1\" format=\"ascii\">\n0\n0\n1\n1\n2\n"));
     CHECK_THAT(text, Contains("0.04 0.1 0\n"));  // z = 0
     CHECK(text.substr(text.size() - 11) == "</VTKFile>\n");
 
@@ -268,7 +272,10 @@ TEST_CASE("VtuWriter writes a 3x2 quad grid with point vectors and cell fields",
 
     const fs::path path = out_dir("io") / "zones.vtu";
     VtuWriter w(nodes, quads);
-    w.point_vector("displacement", u).cell_scalar("sxx", sxx).cell_tensor("stress", stress).cell_int("plastic", plastic);
+    w.point_vector("displacement", u)
+        .cell_scalar("sxx", sxx)
+        .cell_tensor("stress", stress)
+        .cell_int("plastic", plastic);
     w.write(path);
     const std::string text = slurp(path);
     CHECK_THAT(text, Contains("<Piece NumberOfPoints=\"12\" NumberOfCells=\"6\">"));
@@ -349,7 +356,8 @@ TEST_CASE("VTK writers: a field of the wrong length is an input_error naming it"
 
     // Vertices and lines together: VTK's cell order is vertices first, and the message says so.
     const std::vector<VtpWriter::Line> pairs = {{0, 1}, {2, 3}};
-    msg = message_of<dfcouple::input_error>([&] { VtpWriter(pts).vertices().lines(pairs).cell_scalar("force", three); });
+    msg =
+        message_of<dfcouple::input_error>([&] { VtpWriter(pts).vertices().lines(pairs).cell_scalar("force", three); });
     CHECK_THAT(msg, Contains("cell field 'force' has 3 values, expected 6 (one per cell: 4 vertices, then 2 lines)"));
 
     const std::vector<VtuWriter::Quad> quad = {{0, 1, 2, 3}};
@@ -369,8 +377,9 @@ TEST_CASE("VTK writers refuse bad geometry, names and call order", "[io]") {
     const std::vector<VtuWriter::Quad> bad_quad = {{0, 1, 2, 7}};
     CHECK_THAT(message_of<dfcouple::input_error>([&] { VtuWriter(pts, bad_quad); }),
                Contains("quad 0 = (0, 1, 2, 7): node index 7 must be < 4"));
-    CHECK_THAT(message_of<dfcouple::input_error>([&] { VtpWriter(pts).point_scalar("r", four).point_scalar("r", four); }),
-               Contains("point field 'r' is given twice"));
+    CHECK_THAT(
+        message_of<dfcouple::input_error>([&] { VtpWriter(pts).point_scalar("r", four).point_scalar("r", four); }),
+        Contains("point field 'r' is given twice"));
     CHECK_THROWS_AS(VtpWriter(pts).point_scalar("", four), dfcouple::input_error);
 
     // Cells after a cell field would change the field's meaning.
@@ -441,8 +450,13 @@ void write_all(const fs::path& dir) {
         clump.push_back(static_cast<std::int64_t>(i / 3));
         probe.push_back(i == 0 ? std::nan("") : i == 1 ? std::numeric_limits<real>::infinity() : (1.0 / 3.0) * d(i));
     }
-    VtpWriter(x).vertices().point_scalar("radius", r).point_vector("velocity", v).point_int("clump", clump)
-        .point_scalar("probe", probe).write(dir / "particles.vtp");
+    VtpWriter(x)
+        .vertices()
+        .point_scalar("radius", r)
+        .point_vector("velocity", v)
+        .point_int("clump", clump)
+        .point_scalar("probe", probe)
+        .write(dir / "particles.vtp");
 
     // contacts.vtp: lines (c, c+1); force 0.3 (c+1), kind c % 2 (Int32).
     std::vector<VtpWriter::Line> pairs;
@@ -480,8 +494,12 @@ void write_all(const fs::path& dir) {
             stress.push_back({-0.1 * d(c + 1), -0.2 * d(c + 1), -0.15 * d(c + 1), 0.01 * d(c + 1)});
             plastic.push_back(static_cast<std::int32_t>(c % 2));
         }
-    VtuWriter(nodes, quads).point_vector("displacement", u).cell_scalar("sxx", sxx).cell_tensor("stress", stress)
-        .cell_int("plastic", plastic).write(dir / "zones.vtu");
+    VtuWriter(nodes, quads)
+        .point_vector("displacement", u)
+        .cell_scalar("sxx", sxx)
+        .cell_tensor("stress", stress)
+        .cell_int("plastic", plastic)
+        .write(dir / "zones.vtu");
 
     // series.pvd: steps s = 0, 1 at t = 0.5 s, files series_<s>.vtp (the particles, radius, step s as Int32).
     PvdWriter pvd(dir / "series.pvd");

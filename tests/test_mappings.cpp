@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -123,6 +124,7 @@ TEST_CASE("shape-function split keeps force, moment and power to round-off", "[c
         wp = std::max(wp, dfcouple::testing::power_residual(app, nod));
     }
     INFO("worst relative residuals: force " << wf << ", moment " << wm << ", power " << wp);
+    std::printf("[couple] shape-function split, 2000 random edges: worst force %.2e, moment %.2e, power %.2e\n", wf, wm, wp);
     CHECK(wf <= 1e-12);
     CHECK(wm <= 1e-12);
     CHECK(wp <= 1e-12);
@@ -145,6 +147,7 @@ TEST_CASE("Omega split keeps force and moment to round-off", "[couple][mapping][
         wm = std::max(wm, dfcouple::testing::moment_residual(app, nod, o));
     }
     INFO("worst relative residuals: force " << wf << ", moment " << wm << "; clamped cases " << clamped);
+    std::printf("[couple] Omega split, 2000 random edges: worst force %.2e, moment %.2e (%zu clamped)\n", wf, wm, clamped);
     CHECK(wf <= 1e-12);
     CHECK(wm <= 1e-12);
     CHECK(clamped > 0);  // the random set does exercise the clamp-with-couple branch

@@ -68,8 +68,7 @@ public:
     void row(std::initializer_list<real> values) { row(std::span<const real>(values.begin(), values.size())); }
     /// row(t, x, y): any numbers, converted to real (integers beyond 2^53 lose digits).
     template <class... T>
-        requires(sizeof...(T) > 0 && (std::is_arithmetic_v<T> && ...))
-    void row(T... values) {
+    requires(sizeof...(T) > 0 && (std::is_arithmetic_v<T> && ...)) void row(T... values) {
         const std::array<real, sizeof...(T)> a{static_cast<real>(values)...};
         row(std::span<const real>(a));
     }

@@ -59,9 +59,10 @@ public:
 
         try {
             detail::OutFile f(target);
-            f.write("<?xml version=\"1.0\"?>\n"
-                    "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-                    "<Collection>\n");
+            f.write(
+                "<?xml version=\"1.0\"?>\n"
+                "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                "<Collection>\n");
             for (const Entry& e : entries_) {
                 f.write("<DataSet timestep=\"");
                 f.real(e.time);

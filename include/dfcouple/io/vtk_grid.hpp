@@ -37,9 +37,9 @@ public:
         for (std::size_t c = 0; c < quads.size(); ++c)
             for (const std::size_t n : quads[c])
                 if (n >= points.size())
-                    throw input_error(fmt::format(
-                        "dfcouple: quad {} = ({}, {}, {}, {}): node index {} must be < {} (the node count)", c,
-                        quads[c][0], quads[c][1], quads[c][2], quads[c][3], n, points.size()));
+                    throw input_error(
+                        fmt::format("dfcouple: quad {} = ({}, {}, {}, {}): node index {} must be < {} (the node count)",
+                                    c, quads[c][0], quads[c][1], quads[c][2], quads[c][3], n, points.size()));
         point_.set_count(points_.size(), "one per node", "VtuWriter");
         cell_.set_count(quads_.size(), "one per quad", "VtuWriter");
     }

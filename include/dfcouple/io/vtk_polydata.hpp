@@ -53,8 +53,9 @@ public:
         for (std::size_t k = 0; k < lines.size(); ++k)
             for (const std::size_t p : lines[k])
                 if (p >= points_.size())
-                    throw input_error(fmt::format("dfcouple: line {} = ({}, {}): point index {} must be < {} (the point count)",
-                                                  k, lines[k][0], lines[k][1], p, points_.size()));
+                    throw input_error(
+                        fmt::format("dfcouple: line {} = ({}, {}): point index {} must be < {} (the point count)", k,
+                                    lines[k][0], lines[k][1], p, points_.size()));
         set_cells(vertices_, lines.size(), "lines");
         lines_.assign(lines.begin(), lines.end());
         return *this;
@@ -64,9 +65,10 @@ public:
     void write(const std::filesystem::path& path) const {
         detail::OutFile f(path);
         detail::begin_vtk_file(f, "PolyData");
-        f.print("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" "
-                "NumberOfPolys=\"0\">\n",
-                points_.size(), vertex_count(), lines_.size());
+        f.print(
+            "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" "
+            "NumberOfPolys=\"0\">\n",
+            points_.size(), vertex_count(), lines_.size());
         detail::write_attributes(f, "PointData", point_);
         detail::write_attributes(f, "CellData", cell_);
         detail::write_points(f, points_);
@@ -92,7 +94,7 @@ private:
         const std::size_t verts = vertices ? points_.size() : 0;
         const std::string meaning = verts > 0 && lines > 0
                                         ? fmt::format("one per cell: {} vertices, then {} lines", verts, lines)
-                                    : vertices ? "one per vertex cell"
+                                    : vertices  ? "one per vertex cell"
                                     : lines > 0 ? "one per line"
                                                 : "no cells given yet";
         cell_.set_count(verts + lines, meaning, caller);

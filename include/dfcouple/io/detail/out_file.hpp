@@ -42,7 +42,9 @@ public:
     OutFile(const OutFile&) = delete;
     OutFile& operator=(const OutFile&) = delete;
     OutFile(OutFile&& other) noexcept
-        : path_(std::move(other.path_)), file_(std::exchange(other.file_, nullptr)), buf_(std::move(other.buf_)),
+        : path_(std::move(other.path_)),
+          file_(std::exchange(other.file_, nullptr)),
+          buf_(std::move(other.buf_)),
           failed_(other.failed_) {}
     OutFile& operator=(OutFile&& other) noexcept {
         if (this != &other) {
@@ -77,8 +79,10 @@ public:
     /// `{:.17g}` guarantees, without its noise: 0.001, not 0.0010000000000000000).
     /// Every NaN is written "nan" (fmt would write "-nan" for a negative one).
     void real(double x) {
-        if (std::isnan(x)) write("nan");
-        else print("{}", x);
+        if (std::isnan(x))
+            write("nan");
+        else
+            print("{}", x);
     }
 
     /// Hands the buffer to the OS; a short write closes the file and throws.
@@ -118,8 +122,8 @@ private:
 
     void require_open() const {
         if (file_ != nullptr) return;
-        throw state_error(fmt::format("dfcouple: '{}' is closed{}", path_.string(),
-                                      failed_ ? " after a failed write" : ""));
+        throw state_error(
+            fmt::format("dfcouple: '{}' is closed{}", path_.string(), failed_ ? " after a failed write" : ""));
     }
 
     [[noreturn]] void fail(int err) {

@@ -36,19 +36,19 @@ struct Field {
     std::string name;
     VtkType type = VtkType::float64;
     int components = 1;
-    std::vector<real> reals;          // float64 fields
-    std::vector<std::int64_t> ints;   // int32 and int64 fields
+    std::vector<real> reals;         // float64 fields
+    std::vector<std::int64_t> ints;  // int32 and int64 fields
 };
 
-/// VTK 9.1's ASCII reader reads "nan" and "inf" back correctly but turns "-inf"
-/// into +inf without a word (checked by tests/check_vtk.py), so -inf is refused
-/// here rather than written as a wrong value.
+/// VTK 9.1's ASCII reader reads "nan" and "inf" back correctly (tests/check_vtk.py
+/// checks it) but turns "-inf" into +inf without a word (seen with Debian's
+/// VTK 9.1.0), so -inf is refused here rather than written as a wrong value.
 inline void check_writable(std::string_view what, std::size_t tuple, int component, real x) {
     if (std::isinf(x) && x < 0)
-        throw input_error(fmt::format(
-            "dfcouple: {} = -inf at tuple {}, component {}: VTK's ASCII reader would read it back as +inf "
-            "(nan and +inf are written as they are)",
-            what, tuple, component));
+        throw input_error(
+            fmt::format("dfcouple: {} = -inf at tuple {}, component {}: VTK's ASCII reader would read it back as +inf "
+                        "(nan and +inf are written as they are)",
+                        what, tuple, component));
 }
 
 class FieldList {
@@ -63,24 +63,26 @@ public:
     /// Changing it under existing fields would make them wrong, so that is refused.
     void set_count(std::size_t count, std::string meaning, std::string_view caller) {
         if (!fields_.empty() && count != count_)
-            throw state_error(fmt::format(
-                "dfcouple: {}() changes the {} count from {} to {} after {} field '{}' was added: "
-                "give the geometry first, then the fields",
-                caller, kind_, count_, count, kind_, fields_.front().name));
+            throw state_error(
+                fmt::format("dfcouple: {}() changes the {} count from {} to {} after {} field '{}' was added: "
+                            "give the geometry first, then the fields",
+                            caller, kind_, count_, count, kind_, fields_.front().name));
         count_ = count;
         meaning_ = std::move(meaning);
     }
 
     void scalar(std::string_view name, std::span<const real> v) {
         check_new(name, v.size());
-        for (std::size_t i = 0; i < v.size(); ++i) check_writable(label(name), i, 0, v[i]);
+        const std::string what = label(name);
+        for (std::size_t i = 0; i < v.size(); ++i) check_writable(what, i, 0, v[i]);
         push(name, VtkType::float64, 1).reals.assign(v.begin(), v.end());
     }
 
     void vector(std::string_view name, std::span<const Vec2> v) {
         check_new(name, v.size());
+        const std::string what = label(name);
         for (std::size_t i = 0; i < v.size(); ++i)
-            for (int k = 0; k < 2; ++k) check_writable(label(name), i, k, v[i][k]);
+            for (int k = 0; k < 2; ++k) check_writable(what, i, k, v[i][k]);
         std::vector<real>& out = push(name, VtkType::float64, 3).reals;
         out.reserve(3 * v.size());
         for (const Vec2& x : v) out.insert(out.end(), {x.x(), x.y(), 0.0});
@@ -91,9 +93,10 @@ public:
     /// Components in messages: 0 xx, 1 yy, 2 zz, 3 xy.
     void tensor(std::string_view name, std::span<const SymTensor> v) {
         check_new(name, v.size());
+        const std::string what = label(name);
         for (std::size_t i = 0; i < v.size(); ++i) {
             const real c[4] = {v[i].xx, v[i].yy, v[i].zz, v[i].xy};
-            for (int k = 0; k < 4; ++k) check_writable(label(name), i, k, c[k]);
+            for (int k = 0; k < 4; ++k) check_writable(what, i, k, c[k]);
         }
         std::vector<real>& out = push(name, VtkType::float64, 9).reals;
         out.reserve(9 * v.size());

@@ -32,10 +32,11 @@ namespace dfcouple::io::detail {
 
 /// `<?xml ...?><VTKFile type=...>`; version 1.0 with 64-bit headers (VTK >= 6 reads it).
 inline void begin_vtk_file(OutFile& f, std::string_view type) {
-    f.print("<?xml version=\"1.0\"?>\n"
-            "<VTKFile type=\"{}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-            "<{}>\n",
-            type, type);
+    f.print(
+        "<?xml version=\"1.0\"?>\n"
+        "<VTKFile type=\"{}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        "<{}>\n",
+        type, type);
 }
 
 inline void end_vtk_file(OutFile& f, std::string_view type) { f.print("</Piece>\n</{}>\n</VTKFile>\n", type); }
@@ -46,8 +47,10 @@ inline void write_field(OutFile& f, const Field& field) {
     const auto nc = static_cast<std::size_t>(field.components);
     const std::size_t n = field.type == VtkType::float64 ? field.reals.size() : field.ints.size();
     for (std::size_t i = 0; i < n; ++i) {
-        if (field.type == VtkType::float64) f.real(field.reals[i]);
-        else f.print("{}", field.ints[i]);
+        if (field.type == VtkType::float64)
+            f.real(field.reals[i]);
+        else
+            f.print("{}", field.ints[i]);
         f.write((i + 1) % nc == 0 ? "\n" : " ");
     }
     f.write("</DataArray>\n");

@@ -1,0 +1,307 @@
+// Coupler benchmark: accuracy against speed of the coupled explicit step
+// (dfcouple::Coupler), on the smallest scene of tests/test_coupler.cpp: one disc
+// (m = 1 kg, r = 0.01 m) resting under gravity on a wall whose two end nodes
+// (M = 10 kg each) hang on springs K = 1e4 N/m; contact kn = 1e4 N/m, no damping,
+// no friction. Two families of cases (docs/bench.md has the table):
+//
+//   low_mode_n<n>_f<f>   the low mode of the two-body system (stiffness
+//                        [[2K + kn, -kn], [-kn, kn]], masses diag(2M, m)) excited
+//                        alone, 50 periods at dt = f * stable_step().window with n
+//                        substeps; error = |T_measured / T_analytic - 1|, the
+//                        period read off the upward zero crossings of the disc's
+//                        displacement about its static equilibrium.
+//   impulse_n<n>_h<h>    a disc dropped from 0.3 delta_eq above its rest position;
+//                        the total interface impulse the nodes receive over
+//                        0.192 s, n substeps of DEM step h (window n h); error =
+//                        |J - J_ref| / |J_ref| against the n = 1 run at the finest
+//                        step, h_ref = h_min / 8 (the case impulse_ref_n1_h<h_ref>,
+//                        error null).
+//
+// There is no peer program for the coupled step, so there is no ratio line.
+// Every case is a fresh scene; it runs repeatedly (bench::repeat) and loop_s is
+// the fastest run's loop. n = 1 (one particle), so rate = steps / loop_s in
+// coupled steps (windows) per second; dofs and dem_steps come as extra fields.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "bench.hpp"
+#include "dfcouple/couple/coupler.hpp"
+#include "dfcouple/couple/interface.hpp"
+#include "dfcouple/testing/disc_wall.hpp"
+#include "dfcouple/testing/spring_nodes.hpp"
+
+using namespace dfcouple;
+using dfcouple::testing::DiscWallDomain;
+using dfcouple::testing::SpringNodes;
+namespace bench = dfcouple::bench;
+
+namespace {
+
+// The scene of tests/test_coupler.cpp.
+constexpr double M = 10;     // each node (kg)
+constexpr double K = 1e4;    // each node's anchor spring (N/m)
+constexpr double m = 1;      // disc (kg)
+constexpr double kn = 1e4;   // contact (N/m)
+constexpr double r = 0.01;   // disc radius (m)
+constexpr double g = 9.81;
+constexpr double half = 0.05;  // half length of the wall
+
+// Degrees of freedom the two domains integrate: the disc's x, y, rotation and the
+// two nodes' x, y.
+constexpr int dofs = 3 + 2 * 2;
+
+constexpr const char* bench_name = "coupler";
+
+// Small-oscillation modes of the two-body system: stiffness [[2K + kn, -kn], [-kn, kn]],
+// masses diag(2M, m); returns omega^2 and the disc/node amplitude ratio of each mode.
+struct Mode {
+    double w2, ratio;
+};
+Mode mode(bool high) {
+    const double a = (2 * K + kn) / (2 * M), b = kn / (2 * M), c = kn / m, d = kn / m;
+    const double tr = a + d, det = a * d - b * c;
+    const double w2 = 0.5 * (tr + (high ? 1 : -1) * std::sqrt(tr * tr - 4 * det));
+    return {w2, (2 * K + kn - 2 * M * w2) / kn};
+}
+
+struct Scene {
+    DiscWallDomain dem{LinearContact::params{kn, 0, 0, 0}, Vec2(0, -g)};
+    SpringNodes fdm;
+    EdgeWallInterface<> iface;
+    double y_node_eq = -m * g / (2 * K);
+    double delta_eq = m * g / kn;
+
+    // node amplitude a_n and disc amplitude a_p about the equilibrium
+    Scene(double a_n, double a_p) {
+        const Vec2 ks(K, K);
+        fdm.add_node(Vec2(-half, 0), M, ks);
+        fdm.add_node(Vec2(half, 0), M, ks);
+        fdm.set_position(0, Vec2(-half, y_node_eq + a_n));
+        fdm.set_position(1, Vec2(half, y_node_eq + a_n));
+        dem.add_wall(Vec2(-half, y_node_eq + a_n), Vec2(half, y_node_eq + a_n));
+        dem.add_disc(Vec2(0, y_node_eq + r - delta_eq + a_p), r, m);
+        iface.add(0, 1, 0);
+    }
+    double disc_y() const { return dem.position(0).y(); }
+    double disc_y_eq() const { return y_node_eq + r - delta_eq; }
+};
+
+using SceneCoupler = Coupler<DiscWallDomain, SpringNodes, EdgeWallInterface<>>;
+
+const int threads = bench::env_threads();
+
+// ------------------------------------------------------------------ low mode period
+
+constexpr double periods = 50;
+
+struct PeriodRun {
+    bench::Timing timing;
+    double window = 0, dt = 0, T_measured = 0;
+    long steps = 0;
+    std::size_t crossings = 0;
+};
+
+PeriodRun period_run(int n, double f, const Mode& md, double T) {
+    const bench::Timer wall;
+    PeriodRun out;
+    const double amp = 0.2 * m * g / kn / std::max(1.0, std::abs(md.ratio - 1));  // keep the contact closed
+    Scene s(amp, amp * md.ratio);
+    SceneCoupler cpl(s.dem, s.fdm, s.iface, CouplerOptions{n, true});
+    out.window = cpl.stable_step().window;
+    out.dt = f * out.window;
+    out.steps = std::lround(std::ceil(periods * T / out.dt));
+    const double dt = out.dt, y_eq = s.disc_y_eq();
+    std::vector<double> y(static_cast<std::size_t>(out.steps) + 1);
+    y[0] = s.disc_y() - y_eq;
+
+    const bench::Timer loop;
+    for (long k = 0; k < out.steps; ++k) {
+        cpl.step(dt);
+        y[static_cast<std::size_t>(k) + 1] = s.disc_y() - y_eq;
+    }
+    out.timing.loop_s = loop.seconds();
+
+    // upward zero crossings, linearly interpolated within the step
+    std::vector<double> t;
+    for (std::size_t k = 1; k < y.size(); ++k)
+        if (y[k - 1] < 0 && y[k] >= 0) t.push_back(dt * (static_cast<double>(k) - y[k] / (y[k] - y[k - 1])));
+    out.crossings = t.size();
+    out.T_measured = t.size() >= 3 ? (t.back() - t.front()) / static_cast<double>(t.size() - 1)
+                                   : std::numeric_limits<double>::quiet_NaN();
+    out.timing.wall_s = wall.seconds();
+    return out;
+}
+
+// ------------------------------------------------------------------ interface impulse
+
+constexpr double T_drop = 0.192;  // a multiple of 16 h for every h below
+
+struct ImpulseRun {
+    bench::Timing timing;
+    double window = 0;
+    long windows = 0;
+    Vec2 J = Vec2::Zero();
+};
+
+ImpulseRun impulse_run(int n, double h) {
+    const bench::Timer wall;
+    ImpulseRun out;
+    // dropped from slightly above its rest position: the disc bounces on the springs
+    Scene s(0, 0.3 * m * g / kn);
+    SceneCoupler cpl(s.dem, s.fdm, s.iface, CouplerOptions{n, true});
+    out.window = cpl.stable_step().window;
+    out.windows = std::lround(T_drop / (n * h));
+    const double dt = n * h;
+
+    const bench::Timer loop;
+    for (long k = 0; k < out.windows; ++k) cpl.step(dt);
+    out.timing.loop_s = loop.seconds();
+
+    out.J = s.fdm.received_impulse(0) + s.fdm.received_impulse(1);
+    out.timing.wall_s = wall.seconds();
+    return out;
+}
+
+std::string token(double x) { return fmt::format("{:g}", x); }
+
+}  // namespace
+
+int main() try {
+    const bench::Timer total;
+    const bench::RepeatPolicy policy{3, 1000, 0.2};
+    bench::note("bench_coupler: disc on a spring-supported wall (M = {} kg, K = {:g} N/m, m = {} kg, kn = {:g} N/m), "
+                "threads {}\n",
+                M, K, m, kn, threads);
+
+    // --- family 1: period of the low mode
+    const Mode md = mode(false);
+    const double T = 2 * std::numbers::pi / std::sqrt(md.w2);
+    bench::note("low mode: omega = {:.6g} rad/s, T = {:.6g} s, disc/node amplitude ratio {:.6g}; {} periods per case\n",
+                std::sqrt(md.w2), T, md.ratio, periods);
+    bench::note("{:>9} {:>5} {:>11} {:>7} {:>11} {:>11} {:>11} {:>6}\n", "substeps", "f", "dt (s)", "steps", "error",
+                "loop (s)", "steps/s", "runs");
+    for (int n : {1, 4, 16}) {
+        for (double f : {0.05, 0.1, 0.2, 0.4, 0.8}) {
+            PeriodRun first;
+            bool have_first = false;
+            const bench::Repeated rep = bench::repeat(
+                [&] {
+                    PeriodRun p = period_run(n, f, md, T);
+                    if (!have_first) {
+                        first = p;
+                        have_first = true;
+                    }
+                    return p.timing;
+                },
+                policy);
+            const std::string family = fmt::format("low_mode_n{}", n);
+            bench::Record rec{.bench = bench_name,
+                              .code = "dfcouple",
+                              .case_name = fmt::format("{}_f{}", family, token(f)),
+                              .family = family,
+                              .n = 1,
+                              .steps = first.steps,
+                              .threads = threads,
+                              .loop_s = rep.best.loop_s,
+                              .wall_s = rep.best.wall_s,
+                              .error = std::abs(first.T_measured / T - 1)};
+            bench::record(rec)
+                .add("substeps", n)
+                .add("dt", first.dt)
+                .add("dt_over_estimate", f)
+                .add("window", first.window)
+                .add("h", first.dt / n)
+                .add("omega_dt", std::sqrt(md.w2) * first.dt)
+                .add("periods", periods)
+                .add("crossings", static_cast<std::int64_t>(first.crossings))
+                .add("T_analytic", T)
+                .add("T_measured", first.T_measured)
+                .add("dofs", dofs)
+                .add("dem_steps", first.steps * n)
+                .add("runs", rep.runs)
+                .add("loop_s_median", rep.median_loop_s)
+                .print();
+            bench::note("{:>9} {:>5} {:>11.4e} {:>7} {:>11.3e} {:>11.3e} {:>11.4g} {:>6}\n", n, token(f), first.dt,
+                        first.steps, rec.error, rec.loop_s, rec.rate(), rep.runs);
+        }
+    }
+
+    // --- family 2: interface impulse of a dropped disc
+    const std::vector<double> hs{1.5e-3, 0.75e-3, 0.375e-3, 0.1875e-3, 0.09375e-3};
+    const double h_ref = hs.back() / 8;
+    bench::note("dropped disc: total interface impulse over {} s against n = 1 at h_ref = {:g} s\n", T_drop, h_ref);
+    bench::note("{:>9} {:>11} {:>7} {:>11} {:>11} {:>11} {:>6}\n", "substeps", "h (s)", "windows", "error", "loop (s)",
+                "steps/s", "runs");
+
+    struct Case {
+        int n;
+        double h;
+        bool reference;
+    };
+    std::vector<Case> cases{{1, h_ref, true}};
+    for (int n : {1, 4, 16})
+        for (double h : hs) cases.push_back({n, h, false});
+
+    Vec2 J_ref = Vec2::Zero();
+    for (const Case& c : cases) {
+        ImpulseRun first;
+        bool have_first = false;
+        const bench::Repeated rep = bench::repeat(
+            [&] {
+                ImpulseRun p = impulse_run(c.n, c.h);
+                if (!have_first) {
+                    first = p;
+                    have_first = true;
+                }
+                return p.timing;
+            },
+            policy);
+        if (c.reference) J_ref = first.J;
+        const std::string family = c.reference ? "impulse_ref" : fmt::format("impulse_n{}", c.n);
+        const std::string case_name =
+            c.reference ? fmt::format("impulse_ref_n1_h{}", token(c.h)) : fmt::format("{}_h{}", family, token(c.h));
+        const double dt = c.n * c.h;
+        bench::Record rec{.bench = bench_name,
+                          .code = "dfcouple",
+                          .case_name = case_name,
+                          .family = family,
+                          .n = 1,
+                          .steps = first.windows,
+                          .threads = threads,
+                          .loop_s = rep.best.loop_s,
+                          .wall_s = rep.best.wall_s,
+                          .error = c.reference ? bench::no_error : (first.J - J_ref).norm() / J_ref.norm()};
+        bench::record(rec)
+            .add("substeps", c.n)
+            .add("dt", dt)
+            .add("dt_over_estimate", dt / first.window)
+            .add("window", first.window)
+            .add("h", c.h)
+            .add("t_end", T_drop)
+            .add("impulse_x", first.J.x())
+            .add("impulse_y", first.J.y())
+            .add("reference", c.reference)
+            .add("dofs", dofs)
+            .add("dem_steps", first.windows * c.n)
+            .add("runs", rep.runs)
+            .add("loop_s_median", rep.median_loop_s)
+            .print();
+        bench::note("{:>9} {:>11.4e} {:>7} {:>11} {:>11.3e} {:>11.4g} {:>6}{}\n", c.n, c.h, first.windows,
+                    c.reference ? std::string("-") : fmt::format("{:.3e}", rec.error), rec.loop_s, rec.rate(),
+                    rep.runs, c.reference ? "  (reference)" : "");
+    }
+    bench::note("bench_coupler: done in {:.2f} s\n", total.seconds());
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_coupler: %s\n", e.what());
+    return 1;
+}
