@@ -136,13 +136,15 @@ private:
 inline constexpr double no_error = std::numeric_limits<double>::quiet_NaN();
 
 /// The fields every result line carries (docs/bench.md). Fill it with designated
-/// initializers; record() turns it into a JsonLine to which a benchmark adds its
-/// own fields.
+/// initializers, leaving out what keeps its default; record() turns it into a
+/// JsonLine to which a benchmark adds its own fields. (Every member has a default
+/// member initializer: that keeps g++/clang++ -Wextra from flagging the members a
+/// designated initializer leaves out.)
 struct Record {
-    std::string bench;            ///< benchmark name: the stem of bench/<bench>.cpp
+    std::string bench{};            ///< benchmark name: the stem of bench/<bench>.cpp
     std::string code = "dfcouple";  ///< "dfcouple" or the peer's name ("lammps", "yardstick", ...)
-    std::string case_name;        ///< scene/variant, "<family>_<swept value>", e.g. "low_mode_n4_f0.2"
-    std::string family;           ///< optional: the series the case belongs to (default: case minus its last "_" token)
+    std::string case_name{};        ///< scene/variant, "<family>_<swept value>", e.g. "low_mode_n4_f0.2"
+    std::string family{};           ///< optional: the series the case belongs to (default: case minus its last "_" token)
     std::int64_t n = 1;           ///< problem size: particles, zones, DOFs, ...
     std::int64_t steps = 0;       ///< steps of the timed loop
     int threads = 1;              ///< OMP_NUM_THREADS of the run (env_threads())
@@ -275,6 +277,17 @@ inline void do_not_optimize(const T& value) {
     const long v = std::strtol(s, &end, 10);
     if (end == s || v <= 0 || v > std::numeric_limits<int>::max()) return 1;
     return static_cast<int>(v);
+}
+
+/// The 1-minute load average of the machine (/proc/loadavg), NaN where there is
+/// none: a result line can carry it, since a loaded machine slows every rate.
+[[nodiscard]] inline double load_average() {
+    double v = std::numeric_limits<double>::quiet_NaN();
+    if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(f, "%lf", &v) != 1) v = std::numeric_limits<double>::quiet_NaN();
+        std::fclose(f);
+    }
+    return v;
 }
 
 /// Human text, to stderr (stdout is reserved for the JSON lines).

@@ -177,7 +177,7 @@ std::string token(double x) { return fmt::format("{:g}", x); }
 
 int main() try {
     const bench::Timer total;
-    const bench::RepeatPolicy policy{3, 1000, 0.2};
+    const bench::RepeatPolicy policy{5, 2000, 0.4};
     bench::note("bench_coupler: disc on a spring-supported wall (M = {} kg, K = {:g} N/m, m = {} kg, kn = {:g} N/m), "
                 "threads {}\n",
                 M, K, m, kn, threads);
@@ -229,6 +229,7 @@ int main() try {
                 .add("dem_steps", first.steps * n)
                 .add("runs", rep.runs)
                 .add("loop_s_median", rep.median_loop_s)
+                .add("load1", bench::load_average())
                 .print();
             bench::note("{:>9} {:>5} {:>11.4e} {:>7} {:>11.3e} {:>11.3e} {:>11.4g} {:>6}\n", n, token(f), first.dt,
                         first.steps, rec.error, rec.loop_s, rec.rate(), rep.runs);
@@ -294,6 +295,7 @@ int main() try {
             .add("dem_steps", first.windows * c.n)
             .add("runs", rep.runs)
             .add("loop_s_median", rep.median_loop_s)
+            .add("load1", bench::load_average())
             .print();
         bench::note("{:>9} {:>11.4e} {:>7} {:>11} {:>11.3e} {:>11.4g} {:>6}{}\n", c.n, c.h, first.windows,
                     c.reference ? std::string("-") : fmt::format("{:.3e}", rec.error), rec.loop_s, rec.rate(),

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Builds and runs dfcouple's benchmarks (docs/bench.md).
+#
+#   scripts/bench.sh            every bench/<name>.cpp
+#   scripts/bench.sh coupler    only the named ones
+#
+# 1. configures a Release build in build/bench (tests and examples off,
+#    benchmarks on) and builds the bench_<name> targets;
+# 2. runs each bench_<name> from the repository root; its stdout (JSON lines)
+#    replaces bench/results/<name>.jsonl, its stderr (human text) shows here.
+#    A bench that fails leaves its previous results untouched;
+# 3. draws the charts: /usr/bin/python3 scripts/plot_bench.py <results>...
+#    --out docs/img.
+# OMP_NUM_THREADS defaults to 1 (what the benches report as "threads" when it
+# is unset); DFCOUPLE_JOBS (default 2) sets the build's parallelism;
+# DFCOUPLE_WERROR (default ON) is passed to CMake.
+# Exits non-zero if any bench failed to build or run.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="$ROOT/build/bench"
+RESULTS="$ROOT/bench/results"
+JOBS="${DFCOUPLE_JOBS:-2}"
+export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
+
+bash "$ROOT/scripts/setup.sh"
+
+names=()
+if (($# > 0)); then
+  for name in "$@"; do
+    name="$(basename "$name" .cpp)"
+    name="${name#bench_}"
+    if [[ ! -f "$ROOT/bench/$name.cpp" ]]; then
+      echo "bench.sh: no benchmark '$name' (bench/$name.cpp does not exist)" >&2
+      exit 2
+    fi
+    names+=("$name")
+  done
+else
+  shopt -s nullglob
+  for src in "$ROOT"/bench/*.cpp; do
+    names+=("$(basename "$src" .cpp)")
+  done
+  shopt -u nullglob
+  if ((${#names[@]} == 0)); then
+    echo "bench.sh: no bench/*.cpp to run" >&2
+    exit 2
+  fi
+fi
+
+targets=()
+for name in "${names[@]}"; do
+  targets+=("bench_$name")
+done
+
+{
+  cmake -S "$ROOT" -B "$BUILD" \
+    -DCMAKE_BUILD_TYPE=Release \
+    -DDFCOUPLE_BUILD_TESTS=OFF \
+    -DDFCOUPLE_BUILD_EXAMPLES=OFF \
+    -DDFCOUPLE_BUILD_BENCH=ON \
+    -DDFCOUPLE_WERROR="${DFCOUPLE_WERROR:-ON}"
+  cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+} >&2
+
+mkdir -p "$RESULTS"
+written=()
+failed=()
+for name in "${names[@]}"; do
+  exe="$BUILD/bench/bench_$name"
+  out="$RESULTS/$name.jsonl"
+  tmp="$out.tmp"
+  echo "bench.sh: running bench_$name (OMP_NUM_THREADS=$OMP_NUM_THREADS)" >&2
+  t0=$SECONDS
+  if (cd "$ROOT" && "$exe" >"$tmp") && [[ -s "$tmp" ]]; then
+    mv -f "$tmp" "$out"
+    written+=("$out")
+    echo "bench.sh: bench_$name: $(wc -l <"$out") lines -> ${out#"$ROOT"/} ($((SECONDS - t0)) s)" >&2
+  else
+    rm -f "$tmp"
+    failed+=("$name")
+    echo "bench.sh: bench_$name FAILED (or printed nothing); ${out#"$ROOT"/} left as it was" >&2
+  fi
+done
+
+if ((${#written[@]} > 0)); then
+  /usr/bin/python3 "$ROOT/scripts/plot_bench.py" "${written[@]}" --out "$ROOT/docs/img"
+fi
+
+if ((${#failed[@]} > 0)); then
+  echo "bench.sh: failed: ${failed[*]}" >&2
+  exit 1
+fi
