@@ -14,3 +14,5 @@
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"
 #include "dfcouple/couple/stable_step.hpp"
+#include "dfcouple/io/csv.hpp"
+#include "dfcouple/io/vtk.hpp"
