@@ -40,3 +40,5 @@ dfcouple_add_compile_test(NAME static.version_fail SOURCE static/version_fail.cp
 # ---- the other engineers' registrations
 include(${CMAKE_CURRENT_SOURCE_DIR}/couple.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/dem.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/fdm.cmake OPTIONAL)
