@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The test command. Three stages, each in its own build tree under build/:
 #   1. gcc    (build/test-gcc):   RelWithDebInfo, -Werror, the full ctest suite
-#   2. clang  (build/test-clang): clang++-14, -Werror, tests + header check,
-#                                 ctest -LE "slow|package"
+#   2. clang  (build/test-clang): clang++-14, -Werror, tests, examples, benches,
+#                                 ctest -LE "slow|package|static" (the
+#                                 standalone-header and compile-failure checks
+#                                 run once, in stage 1, to keep CI short)
 #   3. asan   (build/test-asan):  g++ Debug -O1, ASan + UBSan,
 #                                 ctest -LE "slow|static" (compile-only checks
 #                                 gain nothing from sanitizers). Warnings are
@@ -76,8 +78,7 @@ stage_clang() {
     -DDFCOUPLE_SANITIZE=OFF \
     -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
   cmake --build "$dir" -j"$JOBS" || return 1
-  cmake --build "$dir" -j"$JOBS" --target dfcouple_header_check || return 1
-  run_ctest clang "$dir" -LE "slow|package" || return 1
+  run_ctest clang "$dir" -LE "slow|package|static" || return 1
 }
 
 stage_asan() {
@@ -97,7 +98,7 @@ stage_asan() {
 
 declare -A titles=(
   [gcc]="stage 1/3: g++ RelWithDebInfo -Werror, full ctest (build/test-gcc)"
-  [clang]="stage 2/3: clang++-14 -Werror, ctest -LE \"slow|package\" (build/test-clang)"
+  [clang]="stage 2/3: clang++-14 -Werror, ctest -LE \"slow|package|static\" (build/test-clang)"
   [asan]="stage 3/3: g++ Debug -O1 ASan+UBSan (no -Werror), ctest -LE \"slow|static\" (build/test-asan)"
 )
 
