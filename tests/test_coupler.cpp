@@ -5,6 +5,7 @@
 // the impulse it hands across, and its stable step.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -63,14 +64,20 @@ struct Scene {
         iface.add(0, 1, 0);
     }
     double disc_y() const { return dem.position(0).y(); }
-    // total mechanical energy; the contact spring from the current disc and node positions
-    double energy() const {
+    // potential energy: node springs, gravity, and the contact spring from the current
+    // disc and node positions
+    double potential() const {
         const Vec2 a = fdm.node_position(0), b = fdm.node_position(1);
         const DiscSegmentContact c = disc_segment_contact(dem.position(0), r, a, b);
         const double contact = c.touching ? 0.5 * kn * c.overlap * c.overlap : 0;
-        const Vec2 p = dem.position(0), v = dem.velocity(0);
-        return fdm.kinetic_energy() + fdm.potential_energy() + 0.5 * m * v.squaredNorm() + m * g * p.y() + contact;
+        return fdm.potential_energy() + m * g * dem.position(0).y() + contact;
     }
+    std::array<Vec2, 3> velocities() const { return {dem.velocity(0), fdm.node_velocity(0), fdm.node_velocity(1)}; }
+    double kinetic(const std::array<Vec2, 3>& v) const {
+        return 0.5 * m * v[0].squaredNorm() + 0.5 * M * (v[1].squaredNorm() + v[2].squaredNorm());
+    }
+    // total energy with the stored (half-step) velocities
+    double energy() const { return potential() + kinetic(velocities()); }
 };
 
 // Period from upward zero crossings of the disc's displacement about its mean.
@@ -95,17 +102,27 @@ struct EnergyTrace {
 
 // Relative energy deviation |E - E0| / E_osc, where E_osc is the energy above the
 // equilibrium. The leapfrog's stored velocities are half a step off the positions, so
-// E oscillates by O((omega dt)^2) without drifting: the drift is read off the means.
+// E oscillates by O((omega dt)^2) without drifting: the drift is read off the means
+// (see energy_trace for the velocity estimate used).
 template <class StepFn>
 EnergyTrace energy_trace(Scene& s, double e_eq, long steps, StepFn&& step) {
-    const double e0 = s.energy();
+    // E at the start of each step: positions x_n with the velocities averaged across the
+    // step, (v_{n-1/2} + v_{n+1/2}) / 2, the central-difference estimate of v_n.
+    std::array<Vec2, 3> v_old = s.velocities();
+    double pe = s.potential();
+    const double e0 = pe + s.kinetic(v_old);
     const double eosc = e0 - e_eq;
     EnergyTrace t;
     double mean_first = 0, mean_last = 0;
     const long tenth = std::max(1L, steps / 10);
     for (long k = 0; k < steps; ++k) {
         step();
-        const double rel = (s.energy() - e0) / eosc;
+        const std::array<Vec2, 3> v_new = s.velocities();
+        std::array<Vec2, 3> v_mid;
+        for (std::size_t i = 0; i < 3; ++i) v_mid[i] = 0.5 * (v_old[i] + v_new[i]);
+        const double rel = (pe + s.kinetic(v_mid) - e0) / eosc;
+        v_old = v_new;
+        pe = s.potential();
         const double dev = std::abs(rel);
         if (!std::isfinite(dev)) {
             t.overall = dev;
@@ -264,7 +281,7 @@ TEST_CASE("undamped coupled energy stays bounded over 1e4 periods", "[couple][co
                     n, dt, steps, t.first, t.last, t.drift);
         CHECK(t.last <= 1.05 * t.first + 1e-3);  // the oscillation does not grow
         CHECK(std::abs(t.drift) <= 5e-3);        // and its mean does not drift
-        CHECK(t.overall <= 0.5);
+        CHECK(t.overall <= 0.25);
     }
 }
 
@@ -303,7 +320,7 @@ TEST_CASE("a lagged average of the wall loads is unstable where the impulse spli
     std::printf("[couple] 300 periods, substeps %d: largest energy deviation %.3g (impulse splitting, drift %.2e) and "
                 "%.3g (lagged average)\n",
                 n, ours.overall, ours.drift, lagged.overall);
-    CHECK(ours.overall <= 0.5);
+    CHECK(ours.overall <= 0.25);
     CHECK(std::abs(ours.drift) <= 5e-3);
     CHECK(lagged.overall > 10.0);  // the lag pumps energy in until the disc is thrown off or through the wall
 }
