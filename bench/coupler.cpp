@@ -38,6 +38,7 @@
 #include "dfcouple/couple/interface.hpp"
 #include "dfcouple/testing/disc_wall.hpp"
 #include "dfcouple/testing/spring_nodes.hpp"
+#include "dfcouple/testing/two_body.hpp"
 
 using namespace dfcouple;
 using dfcouple::testing::DiscWallDomain;
@@ -46,14 +47,11 @@ namespace bench = dfcouple::bench;
 
 namespace {
 
-// The scene of tests/test_coupler.cpp.
-constexpr double M = 10;     // each node (kg)
-constexpr double K = 1e4;    // each node's anchor spring (N/m)
-constexpr double m = 1;      // disc (kg)
-constexpr double kn = 1e4;   // contact (N/m)
-constexpr double r = 0.01;   // disc radius (m)
-constexpr double g = 9.81;
-constexpr double half = 0.05;  // half length of the wall
+// The scene of tests/test_coupler.cpp (dfcouple/testing/two_body.hpp).
+constexpr dfcouple::testing::TwoBodyParams P{};
+constexpr double m = P.disc_mass;
+constexpr double kn = P.kn;
+constexpr double g = P.g;
 
 // Degrees of freedom the two domains integrate: the disc's x, y, rotation and the
 // two nodes' x, y.
@@ -61,38 +59,11 @@ constexpr int dofs = 3 + 2 * 2;
 
 constexpr const char* bench_name = "coupler";
 
-// Small-oscillation modes of the two-body system: stiffness [[2K + kn, -kn], [-kn, kn]],
-// masses diag(2M, m); returns omega^2 and the disc/node amplitude ratio of each mode.
-struct Mode {
-    double w2, ratio;
-};
-Mode mode(bool high) {
-    const double a = (2 * K + kn) / (2 * M), b = kn / (2 * M), c = kn / m, d = kn / m;
-    const double tr = a + d, det = a * d - b * c;
-    const double w2 = 0.5 * (tr + (high ? 1 : -1) * std::sqrt(tr * tr - 4 * det));
-    return {w2, (2 * K + kn - 2 * M * w2) / kn};
-}
+using Mode = dfcouple::testing::TwoBodyMode;
+Mode mode(bool high) { return dfcouple::testing::two_body_mode(P, high); }
 
-struct Scene {
-    DiscWallDomain dem{LinearContact::params{kn, 0, 0, 0}, Vec2(0, -g)};
-    SpringNodes fdm;
-    EdgeWallInterface<> iface;
-    double y_node_eq = -m * g / (2 * K);
-    double delta_eq = m * g / kn;
-
-    // node amplitude a_n and disc amplitude a_p about the equilibrium
-    Scene(double a_n, double a_p) {
-        const Vec2 ks(K, K);
-        fdm.add_node(Vec2(-half, 0), M, ks);
-        fdm.add_node(Vec2(half, 0), M, ks);
-        fdm.set_position(0, Vec2(-half, y_node_eq + a_n));
-        fdm.set_position(1, Vec2(half, y_node_eq + a_n));
-        dem.add_wall(Vec2(-half, y_node_eq + a_n), Vec2(half, y_node_eq + a_n));
-        dem.add_disc(Vec2(0, y_node_eq + r - delta_eq + a_p), r, m);
-        iface.add(0, 1, 0);
-    }
-    double disc_y() const { return dem.position(0).y(); }
-    double disc_y_eq() const { return y_node_eq + r - delta_eq; }
+struct Scene : dfcouple::testing::TwoBodyScene {
+    Scene(double a_n, double a_p) : TwoBodyScene(P, a_n, a_p) {}
 };
 
 using SceneCoupler = Coupler<DiscWallDomain, SpringNodes, EdgeWallInterface<>>;
@@ -180,13 +151,13 @@ int main() try {
     const bench::RepeatPolicy policy{5, 2000, 0.4};
     bench::note("bench_coupler: disc on a spring-supported wall (M = {} kg, K = {:g} N/m, m = {} kg, kn = {:g} N/m), "
                 "threads {}\n",
-                M, K, m, kn, threads);
+                P.node_mass, P.anchor, m, kn, threads);
 
     // --- family 1: period of the low mode
     const Mode md = mode(false);
-    const double T = 2 * std::numbers::pi / std::sqrt(md.w2);
+    const double T = 2 * std::numbers::pi / std::sqrt(md.omega2);
     bench::note("low mode: omega = {:.6g} rad/s, T = {:.6g} s, disc/node amplitude ratio {:.6g}; {} periods per case\n",
-                std::sqrt(md.w2), T, md.ratio, periods);
+                std::sqrt(md.omega2), T, md.ratio, periods);
     bench::note("{:>9} {:>5} {:>11} {:>7} {:>11} {:>11} {:>11} {:>6}\n", "substeps", "f", "dt (s)", "steps", "error",
                 "loop (s)", "steps/s", "runs");
     for (int n : {1, 4, 16}) {
@@ -220,7 +191,7 @@ int main() try {
                 .add("dt_over_estimate", f)
                 .add("window", first.window)
                 .add("h", first.dt / n)
-                .add("omega_dt", std::sqrt(md.w2) * first.dt)
+                .add("omega_dt", std::sqrt(md.omega2) * first.dt)
                 .add("periods", periods)
                 .add("crossings", static_cast<std::int64_t>(first.crossings))
                 .add("T_analytic", T)

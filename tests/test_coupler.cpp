@@ -16,6 +16,7 @@
 #include "dfcouple/testing/balance.hpp"
 #include "dfcouple/testing/disc_wall.hpp"
 #include "dfcouple/testing/spring_nodes.hpp"
+#include "dfcouple/testing/two_body.hpp"
 
 using namespace dfcouple;
 using dfcouple::testing::DiscWallDomain;
@@ -23,61 +24,19 @@ using dfcouple::testing::SpringNodes;
 
 namespace {
 
-constexpr double M = 10;     // each node (kg)
-constexpr double K = 1e4;    // each node's anchor spring (N/m)
-constexpr double m = 1;      // disc (kg)
-constexpr double kn = 1e4;   // contact (N/m)
-constexpr double r = 0.01;   // disc radius (m)
-constexpr double g = 9.81;
-constexpr double half = 0.05;  // half length of the wall
+constexpr dfcouple::testing::TwoBodyParams P{};
+constexpr double m = P.disc_mass;
+constexpr double kn = P.kn;
+constexpr double r = P.radius;
+constexpr double g = P.g;
+constexpr double half = P.half_length;
 
-// Small-oscillation modes of the two-body system: stiffness [[2K + kn, -kn], [-kn, kn]],
-// masses diag(2M, m); returns omega^2 and the disc/node amplitude ratio of each mode.
-struct Mode {
-    double w2, ratio;
-};
-Mode mode(bool high) {
-    const double a = (2 * K + kn) / (2 * M), b = kn / (2 * M), c = kn / m, d = kn / m;
-    const double tr = a + d, det = a * d - b * c;
-    const double w2 = 0.5 * (tr + (high ? 1 : -1) * std::sqrt(tr * tr - 4 * det));
-    return {w2, (2 * K + kn - 2 * M * w2) / kn};
-}
+using Mode = dfcouple::testing::TwoBodyMode;
+Mode mode(bool high) { return dfcouple::testing::two_body_mode(P, high); }
 
-struct Scene {
-    DiscWallDomain dem{LinearContact::params{kn, 0, 0, 0}, Vec2(0, -g)};
-    SpringNodes fdm;
-    EdgeWallInterface<> iface;
-    double y_node_eq = -m * g / (2 * K);
-    double delta_eq = m * g / kn;
-
-    // node amplitude a_n and disc amplitude a_p about the equilibrium
-    Scene(double a_n, double a_p, bool anchored = true, bool gravity = true) {
-        const Vec2 ks = anchored ? Vec2(K, K) : Vec2(0, 0);
-        if (!gravity) dem = DiscWallDomain{LinearContact::params{kn, 0, 0, 0}};
-        fdm.add_node(Vec2(-half, 0), M, ks);
-        fdm.add_node(Vec2(half, 0), M, ks);
-        const double yn = anchored ? y_node_eq : 0;
-        fdm.set_position(0, Vec2(-half, yn + a_n));
-        fdm.set_position(1, Vec2(half, yn + a_n));
-        dem.add_wall(Vec2(-half, yn + a_n), Vec2(half, yn + a_n));
-        dem.add_disc(Vec2(0, yn + r - (gravity ? delta_eq : 0) + a_p), r, m);
-        iface.add(0, 1, 0);
-    }
-    double disc_y() const { return dem.position(0).y(); }
-    // potential energy: node springs, gravity, and the contact spring from the current
-    // disc and node positions
-    double potential() const {
-        const Vec2 a = fdm.node_position(0), b = fdm.node_position(1);
-        const DiscSegmentContact c = disc_segment_contact(dem.position(0), r, a, b);
-        const double contact = c.touching ? 0.5 * kn * c.overlap * c.overlap : 0;
-        return fdm.potential_energy() + m * g * dem.position(0).y() + contact;
-    }
-    std::array<Vec2, 3> velocities() const { return {dem.velocity(0), fdm.node_velocity(0), fdm.node_velocity(1)}; }
-    double kinetic(const std::array<Vec2, 3>& v) const {
-        return 0.5 * m * v[0].squaredNorm() + 0.5 * M * (v[1].squaredNorm() + v[2].squaredNorm());
-    }
-    // total energy with the stored (half-step) velocities
-    double energy() const { return potential() + kinetic(velocities()); }
+struct Scene : dfcouple::testing::TwoBodyScene {
+    Scene(double a_n, double a_p, bool anchored = true, bool gravity = true)
+        : TwoBodyScene(P, a_n, a_p, anchored, gravity) {}
 };
 
 // Period from upward zero crossings of the disc's displacement about its mean.
@@ -156,8 +115,8 @@ TEST_CASE("coupled oscillation period matches the two-body mass-spring value", "
         Scene s(amp, amp * md.ratio);
         Coupler cpl(s.dem, s.fdm, s.iface);
         const double dt = 0.1 * cpl.stable_step().window;
-        const double T = 2 * std::numbers::pi / std::sqrt(md.w2);
-        const double y_eq = s.y_node_eq + r - s.delta_eq;
+        const double T = 2 * std::numbers::pi / std::sqrt(md.omega2);
+        const double y_eq = s.node_y_eq() + r - s.overlap_eq();
         const double Tm = measured_period(s, cpl, dt, static_cast<int>(12 * T / dt), y_eq);
         INFO((high ? "high" : "low") << " mode: analytic " << T << " s, measured " << Tm << " s, dt " << dt);
         std::printf("[couple] %s mode: period analytic %.6g s, measured %.6g s, relative error %.2e\n",
@@ -268,7 +227,7 @@ TEST_CASE("subcycled impulse converges to the single-step value as the step shri
 TEST_CASE("undamped coupled energy stays bounded over 1e4 periods", "[couple][coupler][slow]") {
     const Mode md = mode(false);
     const double amp = 0.2 * m * g / kn;
-    const double T = 2 * std::numbers::pi / std::sqrt(md.w2);
+    const double T = 2 * std::numbers::pi / std::sqrt(md.omega2);
     const double e_eq = equilibrium_energy();
     for (int n : {1, 4, 16}) {
         Scene s(amp, amp * md.ratio * 0.5);  // both modes excited
@@ -289,7 +248,7 @@ TEST_CASE("a lagged average of the wall loads is unstable where the impulse spli
           "[couple][coupler]") {
     const Mode md = mode(false);
     const double amp = 0.2 * m * g / kn;
-    const double T = 2 * std::numbers::pi / std::sqrt(md.w2);
+    const double T = 2 * std::numbers::pi / std::sqrt(md.omega2);
     const double e_eq = equilibrium_energy();
     const int n = 4;
     Scene ref(amp, amp * md.ratio);
@@ -329,8 +288,8 @@ TEST_CASE("interface balance on a live coupled state", "[couple][balance]") {
     Scene s(0, 0.3 * m * g / kn);
     s.dem = DiscWallDomain{LinearContact::params{kn, 5e3, 0.5, 0}, Vec2(0, -g)};
     s.dem.add_wall(s.fdm.node_position(0), s.fdm.node_position(1));
-    s.dem.add_disc(Vec2(0.013, s.y_node_eq + r - 0.5 * s.delta_eq), r, m, Vec2(0.2, 0), 3.0);
-    s.dem.add_disc(Vec2(-0.021, s.y_node_eq + r - 0.8 * s.delta_eq), r, m, Vec2(-0.1, 0), -1.0);
+    s.dem.add_disc(Vec2(0.013, s.node_y_eq() + r - 0.5 * s.overlap_eq()), r, m, Vec2(0.2, 0), 3.0);
+    s.dem.add_disc(Vec2(-0.021, s.node_y_eq() + r - 0.8 * s.overlap_eq()), r, m, Vec2(-0.1, 0), -1.0);
     Coupler cpl(s.dem, s.fdm, s.iface);
     const double dt = 0.2 * cpl.stable_step().window;
     double wf = 0, wm = 0, wp = 0;
