@@ -14,5 +14,8 @@
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"
 #include "dfcouple/couple/stable_step.hpp"
+#include "dfcouple/dem/clump.hpp"
+#include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/stiffness.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/vtk.hpp"

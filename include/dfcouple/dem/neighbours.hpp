@@ -1,0 +1,149 @@
+#pragma once
+// Neighbour search in O(N): a uniform cell grid over the pebbles, rebuilt into
+// Verlet candidate lists with a skin. A pair of pebbles (of different bodies) is a
+// candidate when its gap is below the skin; a pebble-wall pair when the pebble's
+// distance to the segment is below its radius plus the skin. The lists stay valid
+// until some pebble has moved more than skin/2 (pebble-pebble) or a pebble and a wall
+// together more than the skin (pebble-wall) since the build; the Domain checks that
+// before each force pass. The cell size is 2 r_max + skin, so candidates lie in the
+// 3 x 3 cells around a pebble. Output is sorted by (first, second) index: deterministic,
+// and ready for merging the contact history of the previous lists.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/core/geometry.hpp"
+#include "dfcouple/dem/bodies.hpp"
+#include "dfcouple/dem/walls.hpp"
+
+namespace dfcouple::dem {
+
+/// A candidate pebble pair, i < j, of two different bodies.
+struct PairCandidate {
+    index_t i = 0, j = 0;
+};
+/// A candidate pebble-wall pair.
+struct WallCandidate {
+    index_t pebble = 0, wall = 0;
+};
+
+[[nodiscard]] inline std::uint64_t pair_key(index_t a, index_t b) noexcept {
+    return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+class CellGrid {
+public:
+    /// Build the candidate lists for the pebbles and walls with the given skin (m).
+    void build(const PebbleArrays& p, const WallArrays& w, real skin, std::vector<PairCandidate>& pairs,
+               std::vector<WallCandidate>& walls) {
+        pairs.clear();
+        walls.clear();
+        const std::size_t n = p.size();
+        if (n == 0) return;
+        Vec2 lo = p.x[0], hi = p.x[0];
+        real rmax = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!p.x[i].allFinite())
+                throw instability_error(fmt::format("dfcouple: dem neighbour search: pebble {} (body {}) has a "
+                                                    "non-finite position ({}, {})",
+                                                    i, p.body[i], p.x[i].x(), p.x[i].y()));
+            lo = lo.cwiseMin(p.x[i]);
+            hi = hi.cwiseMax(p.x[i]);
+            rmax = std::max(rmax, p.radius[i]);
+        }
+        h_ = 2 * rmax + skin;
+        // keep the cell count near the pebble count when the cloud is sparse
+        for (;;) {
+            nx_ = static_cast<std::size_t>((hi.x() - lo.x()) / h_) + 1;
+            ny_ = static_cast<std::size_t>((hi.y() - lo.y()) / h_) + 1;
+            if (static_cast<double>(nx_) * static_cast<double>(ny_) <= 4.0 * static_cast<double>(n) + 64) break;
+            h_ *= 2;
+        }
+        lo_ = lo;
+        const std::size_t nc = nx_ * ny_;
+        start_.assign(nc + 1, 0);
+        cell_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            cell_[i] = cell_of(p.x[i]);
+            ++start_[cell_[i] + 1];
+        }
+        for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
+        order_.resize(n);
+        fill_ = std::vector<std::size_t>(start_.begin(), start_.end() - 1);
+        for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_[i]]++] = static_cast<index_t>(i);  // ascending per cell
+
+        // pebble pairs
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t cx = cell_[i] % nx_, cy = cell_[i] / nx_;
+            const std::size_t first = pairs.size();
+            for (std::size_t yy = (cy > 0 ? cy - 1 : 0); yy <= std::min(cy + 1, ny_ - 1); ++yy)
+                for (std::size_t xx = (cx > 0 ? cx - 1 : 0); xx <= std::min(cx + 1, nx_ - 1); ++xx) {
+                    const std::size_t c = yy * nx_ + xx;
+                    for (std::size_t k = start_[c]; k < start_[c + 1]; ++k) {
+                        const index_t j = order_[k];
+                        if (j <= i || p.body[j] == p.body[i]) continue;
+                        const real reach = p.radius[i] + p.radius[j] + skin;
+                        if ((p.x[j] - p.x[i]).squaredNorm() < reach * reach)
+                            pairs.push_back({static_cast<index_t>(i), j});
+                    }
+                }
+            std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end(),
+                      [](const PairCandidate& a, const PairCandidate& b) { return a.j < b.j; });
+        }
+
+        // pebble-wall pairs: the cells under each wall's bounding box, grown by r_max + skin
+        for (std::size_t wi = 0; wi < w.size(); ++wi) {
+            const WallKinematics& k = w.now[wi];
+            const real grow = rmax + skin;
+            const Vec2 bmin = k.a.cwiseMin(k.b) - Vec2::Constant(grow), bmax = k.a.cwiseMax(k.b) + Vec2::Constant(grow);
+            long x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+            if (!cell_range(bmin.x(), bmax.x(), lo_.x(), nx_, x0, x1) ||
+                !cell_range(bmin.y(), bmax.y(), lo_.y(), ny_, y0, y1))
+                continue;
+            for (long yy = y0; yy <= y1; ++yy)
+                for (long xx = x0; xx <= x1; ++xx) {
+                    const std::size_t c = static_cast<std::size_t>(yy) * nx_ + static_cast<std::size_t>(xx);
+                    for (std::size_t q = start_[c]; q < start_[c + 1]; ++q) {
+                        const index_t i = order_[q];
+                        const Vec2 cp = closest_on_segment(k.a, k.b, p.x[i]).point;
+                        const real reach = p.radius[i] + skin;
+                        if ((cp - p.x[i]).squaredNorm() < reach * reach)
+                            walls.push_back({i, static_cast<index_t>(wi)});
+                    }
+                }
+        }
+        std::sort(walls.begin(), walls.end(), [](const WallCandidate& a, const WallCandidate& b) {
+            return pair_key(a.pebble, a.wall) < pair_key(b.pebble, b.wall);
+        });
+    }
+
+    [[nodiscard]] real cell_size() const noexcept { return h_; }
+    [[nodiscard]] std::size_t cells_x() const noexcept { return nx_; }
+    [[nodiscard]] std::size_t cells_y() const noexcept { return ny_; }
+
+private:
+    [[nodiscard]] std::size_t cell_of(const Vec2& x) const noexcept {
+        const auto ix = std::min(static_cast<std::size_t>((x.x() - lo_.x()) / h_), nx_ - 1);
+        const auto iy = std::min(static_cast<std::size_t>((x.y() - lo_.y()) / h_), ny_ - 1);
+        return iy * nx_ + ix;
+    }
+    /// Cells [c0, c1] covering [a, b] along one axis; false when outside the grid.
+    [[nodiscard]] bool cell_range(real a, real b, real origin, std::size_t count, long& c0, long& c1) const noexcept {
+        const real fa = std::floor((a - origin) / h_), fb = std::floor((b - origin) / h_);
+        if (!(fb >= 0) || !(fa < static_cast<real>(count))) return false;
+        c0 = fa < 0 ? 0 : static_cast<long>(fa);
+        c1 = fb >= static_cast<real>(count) ? static_cast<long>(count) - 1 : static_cast<long>(fb);
+        return true;
+    }
+
+    real h_ = 1;
+    Vec2 lo_ = Vec2::Zero();
+    std::size_t nx_ = 1, ny_ = 1;
+    std::vector<std::size_t> start_, fill_, cell_;
+    std::vector<index_t> order_;
+};
+
+}  // namespace dfcouple::dem

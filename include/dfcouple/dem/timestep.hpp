@@ -1,0 +1,75 @@
+#pragma once
+// The DEM's critical time step (the rule is documented in docs/dem.md).
+//
+// Per body b, with the contacts of the last force pass (normal n, tangent t, arm
+// r = contact point - centre of mass, normal and shear stiffnesses kn, ks):
+//   K_t = sum_c w_c (kn n n^T + ks t t^T)          translational stiffness (2 x 2)
+//   k_r = sum_c w_c (kn (r x n)^2 + ks (r x t)^2)  rotational stiffness
+//   omega_b^2 = lambda_max(K_t) / m + k_r / I
+// with w_c = 1 for a wall contact and 2 for a contact with another body (the
+// Gershgorin row of a spring between two free bodies). lambda_max(K_t)/m + k_r/I
+// bounds the body's own 3 x 3 block of M^-1 K (for a PSD block matrix
+// lambda_max <= lambda_max(A) + lambda_max(D)), so a disc on one wall gets its exact
+// limits (kn/m normal, 3 ks/m tangential). With a normal dashpot of ratio zeta the
+// central-difference limit shrinks by sqrt(1 + zeta^2) - zeta.
+//   critical_dt = min_b 2 / omega_b.
+// A body without contacts counts as one body contact along its worst direction, so
+// that a free body's first impact is covered.
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+
+#include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple::dem {
+
+/// A body's stiffness sums for the critical step.
+struct BodyStiffness {
+    real kxx = 0, kxy = 0, kyy = 0;  ///< K_t
+    real krot = 0;                   ///< k_r
+    unsigned contacts = 0;
+
+    void add(real kn, real ks, const Vec2& n, const Vec2& arm, real weight) noexcept {
+        const Vec2 t = perp(n);
+        kxx += weight * (kn * n.x() * n.x() + ks * t.x() * t.x());
+        kxy += weight * (kn * n.x() * n.y() + ks * t.x() * t.y());
+        kyy += weight * (kn * n.y() * n.y() + ks * t.y() * t.y());
+        const real an = cross(arm, n), at = cross(arm, t);
+        krot += weight * (kn * an * an + ks * at * at);
+        ++contacts;
+    }
+
+    /// lambda_max(K_t) / m + k_r / I (1/s^2).
+    [[nodiscard]] real omega2(real mass, real inertia) const noexcept {
+        const real mean = 0.5 * (kxx + kyy), half = 0.5 * (kxx - kyy);
+        const real lmax = mean + std::sqrt(half * half + kxy * kxy);
+        return lmax / mass + krot / inertia;
+    }
+};
+
+/// The shear stiffness of a law for the step estimate: its shear_stiffness() when it has
+/// one, else its params' ks, else the normal stiffness.
+template <class Law>
+[[nodiscard]] real shear_stiffness_of(const typename Law::params& p, const ContactKinematics& k) noexcept {
+    if constexpr (requires { { Law::shear_stiffness(p, k) } -> std::convertible_to<real>; })
+        return Law::shear_stiffness(p, k);
+    else if constexpr (requires { { p.ks } -> std::convertible_to<real>; })
+        return p.ks;
+    else
+        return Law::normal_stiffness(p, k);
+}
+
+/// sqrt(1 + zeta^2) - zeta: the central-difference limit of a damped oscillator over 2/omega.
+/// Laws whose params carry a normal damping ratio `damping` get it; others 1.
+template <class Law>
+[[nodiscard]] real damping_step_factor(const typename Law::params& p) noexcept {
+    if constexpr (requires { { p.damping } -> std::convertible_to<real>; }) {
+        const real z = std::max(real(0), static_cast<real>(p.damping));
+        return std::sqrt(1 + z * z) - z;
+    } else {
+        return 1;
+    }
+}
+
+}  // namespace dfcouple::dem

@@ -1,0 +1,12 @@
+# The reference DEM's tests (label dem); include()d by tests/CMakeLists.txt.
+dfcouple_add_catch(NAME dem.impact FILTER "[dem][impact]" LABELS dem)
+dfcouple_add_catch(NAME dem.incline FILTER "[dem][incline]" LABELS dem)
+dfcouple_add_catch(NAME dem.clump FILTER "[dem][clump]~[incline]" LABELS dem)
+dfcouple_add_catch(NAME dem.walls FILTER "[dem][walls]" LABELS dem)
+dfcouple_add_catch(NAME dem.energy FILTER "[dem][energy]~[slow]" LABELS dem)
+dfcouple_add_catch(NAME dem.energy_1e5_steps FILTER "[dem][energy][slow]" LABELS dem slow)
+dfcouple_add_catch(NAME dem.momentum FILTER "[dem][momentum]" LABELS dem)
+dfcouple_add_catch(NAME dem.stability FILTER "[dem][stability]" LABELS dem)
+dfcouple_add_catch(NAME dem.coupled FILTER "[dem][coupled]" LABELS dem)
+dfcouple_add_catch(NAME dem.stiffness FILTER "[dem][stiffness]" LABELS dem)
+dfcouple_add_catch(NAME dem.policy FILTER "[dem][policy]" LABELS dem)
