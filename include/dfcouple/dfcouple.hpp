@@ -17,5 +17,8 @@
 #include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/stiffness.hpp"
+#include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/output.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/vtk.hpp"

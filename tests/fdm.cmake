@@ -1,0 +1,14 @@
+# The FDM reference domain's tests (label fdm); include()d by tests/CMakeLists.txt.
+# All cases live in tests/test_fdm.cpp and carry the tag [fdm]; long ones also [slow].
+dfcouple_add_catch(NAME fdm.patch FILTER "[fdm][patch]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.layer FILTER "[fdm][static]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.lame FILTER "[fdm][lame]~[slow]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.wave FILTER "[fdm][wave]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.stability FILTER "[fdm][stability]~[slow]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.input FILTER "[fdm][input]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.stability_long FILTER "[fdm][stability][slow]" LABELS fdm slow)
+dfcouple_add_catch(NAME fdm.loads FILTER "[fdm][loads]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.output FILTER "[fdm][output]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.locking FILTER "[fdm][locking]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.circular FILTER "[fdm][circular]~[slow]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.circular_domain_size FILTER "[fdm][circular][slow]" LABELS fdm slow)
