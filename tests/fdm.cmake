@@ -12,3 +12,5 @@ dfcouple_add_catch(NAME fdm.output FILTER "[fdm][output]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.locking FILTER "[fdm][locking]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.circular FILTER "[fdm][circular]~[slow]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.circular_domain_size FILTER "[fdm][circular][slow]" LABELS fdm slow)
+# Mohr-Coulomb at the element level (tests/test_mohr_coulomb.cpp, tags [fdm][mc]).
+dfcouple_add_catch(NAME fdm.mohr_coulomb FILTER "[mc]" LABELS fdm)
