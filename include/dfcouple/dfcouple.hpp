@@ -19,6 +19,7 @@
 #include "dfcouple/dem/stiffness.hpp"
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/vtk.hpp"
