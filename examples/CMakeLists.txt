@@ -8,3 +8,19 @@ foreach(src IN LISTS DFCOUPLE_EXAMPLE_SOURCES)
   target_link_libraries(dfcouple_${stem} PRIVATE dfcouple::dfcouple)
   dfcouple_project_options(dfcouple_${stem})
 endforeach()
+
+# The tours check their own results against closed forms (exit code): run them as
+# tests when the test suite is built too.
+if(DFCOUPLE_BUILD_TESTS)
+  set(_dfcouple_example_labels main=couple contact_law=dem constitutive_model=fdm)
+  foreach(pair IN LISTS _dfcouple_example_labels)
+    string(REPLACE "=" ";" pair "${pair}")
+    list(GET pair 0 stem)
+    list(GET pair 1 label)
+    if(TARGET dfcouple_${stem})
+      add_test(NAME example.${stem} COMMAND dfcouple_${stem}
+               WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+      set_tests_properties(example.${stem} PROPERTIES LABELS "${label}" ENVIRONMENT "OMP_NUM_THREADS=1")
+    endif()
+  endforeach()
+endif()
