@@ -75,6 +75,18 @@ TEST_CASE("normal impact: restitution and contact duration of the linear spring-
         const double zeta = zeta_of(e);
         const LinearContact::params p{kn, kn, 0, zeta};
         const double v = 0.5;
+        // restitution and duration against the closed forms; gated at omega_n dt <= 0.005
+        auto check_impact = [&](const char* pair, const Impact& im, double wn) {
+            const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
+            std::printf("[dem] %s e = %.2f, omega_n dt = %.3f: restitution %.6f (error %.2e), duration %.6g s vs "
+                        "%.6g s (error %.2e)%s\n",
+                        pair, e, wdt, im.e, rel(im.e, e), im.duration, tc, rel(im.duration, tc),
+                        gate ? "" : " (reported)");
+            if (gate) {
+                CHECK(rel(im.e, e) < 0.005);
+                CHECK(rel(im.duration, tc) < 0.005);
+            }
+        };
         SECTION("disc-disc e = " + std::to_string(e) + " omega_n dt = " + std::to_string(wdt)) {
             Domain<> d(p);
             d.add_disc(Vec2(-R - 1e-4, 0), R, rho, Vec2(v, 0));
@@ -82,14 +94,7 @@ TEST_CASE("normal impact: restitution and contact duration of the linear spring-
             const double meff = disc_mass() / 2, wn = std::sqrt(kn / meff);
             const double dt = wdt / wn;
             const Impact im = run_impact(d, dt, 2 * v, [&] { return d.velocity(1).x() - d.velocity(0).x(); });
-            const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
-            std::printf("[dem] disc-disc e = %.2f, omega_n dt = %.3f: restitution %.6f (error %.2e), duration %.6g s vs "
-                        "%.6g s (error %.2e)%s\n",
-                        e, wdt, im.e, rel(im.e, e), im.duration, tc, rel(im.duration, tc), gate ? "" : " (reported)");
-            if (gate) {
-                CHECK(rel(im.e, e) < 0.005);
-                CHECK(rel(im.duration, tc) < 0.005);
-            }
+            check_impact("disc-disc", im, wn);
         }
         SECTION("disc-wall e = " + std::to_string(e) + " omega_n dt = " + std::to_string(wdt)) {
             Domain<> d(p);
@@ -98,14 +103,7 @@ TEST_CASE("normal impact: restitution and contact duration of the linear spring-
             const double wn = std::sqrt(kn / disc_mass());
             const double dt = wdt / wn;
             const Impact im = run_impact(d, dt, v, [&] { return d.velocity(0).y(); });
-            const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
-            std::printf("[dem] disc-wall e = %.2f, omega_n dt = %.3f: restitution %.6f (error %.2e), duration %.6g s vs "
-                        "%.6g s (error %.2e)%s\n",
-                        e, wdt, im.e, rel(im.e, e), im.duration, tc, rel(im.duration, tc), gate ? "" : " (reported)");
-            if (gate) {
-                CHECK(rel(im.e, e) < 0.005);
-                CHECK(rel(im.duration, tc) < 0.005);
-            }
+            check_impact("disc-wall", im, wn);
         }
     }
 }

@@ -7,6 +7,8 @@
 //    particle's surface point there (seed Eq. 3, with Eq. 4 for the rotation);
 //  - the returned force is F^[C], the force the particle exerts on side 2; the particle
 //    receives -F^[C] (seed Eq. 13).
+#include <cmath>
+
 #include "dfcouple/core/types.hpp"
 
 namespace dfcouple {
@@ -29,5 +31,26 @@ struct ContactForce {
     real shear = 0;             ///< tangential component along perp(n) (N)
     bool sliding = false;       ///< the Coulomb limit was reached this step
 };
+
+/// The common part of spring contact laws (seed Eqs. 8-12): an optional normal
+/// dashpot c = 2 zeta sqrt(kn m_eff) added to the elastic normal force fn (not
+/// clipped), the shear spring of tangent stiffness kt updated incrementally from the
+/// relative displacement, the Coulomb limit mu |F_n|, and F^[C] assembled.
+[[nodiscard]] inline ContactForce spring_contact_force(real fn, real kn, real kt, real mu, real damping, real& shear,
+                                                       const ContactKinematics& k) noexcept {
+    ContactForce out;
+    const Vec2 t = perp(k.normal);
+    if (damping > 0) fn -= 2 * damping * std::sqrt(kn * k.mass) * k.velocity.dot(k.normal);  // closing adds compression
+    shear -= kt * k.displacement.dot(t);
+    const real limit = mu * std::abs(fn);
+    if (std::abs(shear) > limit) {
+        shear = std::copysign(limit, shear);
+        out.sliding = true;
+    }
+    out.normal = fn;
+    out.shear = shear;
+    out.force = fn * k.normal + shear * t;
+    return out;
+}
 
 }  // namespace dfcouple

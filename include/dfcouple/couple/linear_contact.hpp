@@ -34,26 +34,12 @@ struct LinearContact {
     /// F^[C] on the other body. The dashpot is not clipped: with damping the total
     /// normal force may briefly pull (as LAMMPS's hooke); the Coulomb cap uses it.
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
-        ContactForce out;
         if (k.overlap <= 0) {
             s.shear = 0;
-            return out;
+            return {};
         }
-        const Vec2 t = perp(k.normal);
-        real fn = p.kn * k.overlap;                                   // Eq. 2
-        if (p.damping > 0) {                                         // closing (V.n < 0) adds compression
-            fn -= 2 * p.damping * std::sqrt(p.kn * k.mass) * k.velocity.dot(k.normal);
-        }
-        s.shear -= p.ks * k.displacement.dot(t);                     // Eqs. 8-11
-        const real limit = p.mu * std::abs(fn);                      // Eq. 12, with mu |F_n|
-        if (std::abs(s.shear) > limit) {
-            s.shear = std::copysign(limit, s.shear);
-            out.sliding = true;
-        }
-        out.normal = fn;
-        out.shear = s.shear;
-        out.force = fn * k.normal + s.shear * t;
-        return out;
+        // Eq. 2, then the dashpot, shear spring (Eqs. 8-11) and Coulomb limit mu |F_n| (Eq. 12)
+        return spring_contact_force(p.kn * k.overlap, p.kn, p.ks, p.mu, p.damping, s.shear, k);
     }
 
     /// Elastic energy stored in the contact (J): normal and shear springs.

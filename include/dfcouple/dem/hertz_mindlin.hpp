@@ -76,29 +76,15 @@ struct HertzMindlin {
 
     /// F^[C] on the other body.
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
-        ContactForce out;
         if (!(k.overlap > 0)) {
             s.shear = 0;
-            return out;
+            return {};
         }
-        const Vec2 t = perp(k.normal);
         const real a = std::sqrt(k.radius * k.overlap);  // contact half-width of the sphere formula
         const real es = effective_modulus(p);
-        real fn = (4.0 / 3.0) * es * a * k.overlap;       // (4/3) E* sqrt(R*) delta^{3/2}
-        if (p.damping > 0) {
-            const real kn = 2 * es * a;
-            fn -= 2 * p.damping * std::sqrt(kn * k.mass) * k.velocity.dot(k.normal);
-        }
-        s.shear -= 8 * effective_shear_modulus(p) * a * k.displacement.dot(t);
-        const real limit = p.mu * std::abs(fn);
-        if (std::abs(s.shear) > limit) {
-            s.shear = std::copysign(limit, s.shear);
-            out.sliding = true;
-        }
-        out.normal = fn;
-        out.shear = s.shear;
-        out.force = fn * k.normal + s.shear * t;
-        return out;
+        const real fn = (4.0 / 3.0) * es * a * k.overlap;  // (4/3) E* sqrt(R*) delta^{3/2}
+        // tangent normal stiffness 2 E* a for the dashpot, shear stiffness k_t = 8 G* a
+        return spring_contact_force(fn, 2 * es * a, 8 * effective_shear_modulus(p) * a, p.mu, p.damping, s.shear, k);
     }
 
     /// Elastic energy (J): (8/15) E* sqrt(R*) delta^{5/2} + F_s^2/(2 k_t). It needs R*, so it
