@@ -13,6 +13,10 @@ For every benchmark found in the files (the "bench" field of each line):
                              n per (code, family) when n varies, or one bar per
                              case when every line has the same n; "ratio" lines
                              (our rate over a peer's) get a second panel.
+  dem_impact.png             for bench dem_impact only: error against steps
+                             per impact (the cost), log-log, normal and oblique
+                             impacts in two panels, labelled with the safety
+                             factor.
 
 A case's family is its "family" field, or else its "case" minus the last
 "_"-separated token. Lines of code "ratio" never enter the error chart or the
@@ -57,6 +61,8 @@ def load(paths):
                     rec = json.loads(line)
                 except json.JSONDecodeError as e:
                     sys.exit(f"plot_bench.py: {path}:{lineno}: not JSON: {e}")
+                if isinstance(rec, dict) and "bench" not in rec and rec and all(k.startswith("ratio_vs_") for k in rec):
+                    continue  # a summary line such as dem_dense's last {"ratio_vs_lammps_40k": R}
                 if not isinstance(rec, dict) or not isinstance(rec.get("bench"), str):
                     sys.exit(f'plot_bench.py: {path}:{lineno}: not an object with a "bench" string')
                 benches.setdefault(rec["bench"], []).append(rec)
@@ -238,6 +244,77 @@ def plot_rate(bench, records, out_dir):
     return path
 
 
+def plot_dem_impact(records, out_dir):
+    """dem_impact.png: error against cost (steps per impact), log-log, one series per
+    impact family; left panel the normal impacts (restitution error), right panel the
+    oblique impact (rebound v_t and omega error); each point labelled with its safety factor."""
+    recs = [r for r in records if number(r.get("error")) is not None and number(r.get("steps"))]
+    if not recs:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
+    panels = [("normal", axes[0], "normal impact: |e / e_exact - 1|"),
+              ("oblique", axes[1], "oblique, gross sliding: max(v_t', omega') error")]
+    cmap = plt.get_cmap("tab10")
+    for prefix, ax, title in panels:
+        fams = list(OrderedDict.fromkeys(family(r) for r in recs if family(r).startswith(prefix)))
+        for i, fam in enumerate(fams):
+            pts = sorted((number(r["steps"]), number(r["error"]), r.get("safety")) for r in recs
+                         if family(r) == fam and number(r["error"]) > 0)
+            if not pts:
+                continue
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=MARKERS[i % len(MARKERS)], color=cmap(i % 10),
+                    lw=1.2, ms=4.5, label=fam)
+            for x, y, f in pts:
+                ax.annotate(f"{f:g}", (x, y), textcoords="offset points", xytext=(3, 2), fontsize=6,
+                            color=cmap(i % 10), alpha=0.85)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("cost: steps per impact")
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, which="major", alpha=0.45)
+        ax.grid(True, which="minor", alpha=0.15)
+        ax.legend(fontsize=7, loc="best")
+    axes[0].set_ylabel("relative error (mean over 8 contact-onset phases)")
+    fig.suptitle("dem_impact: error against cost; labels = safety factor f (dt = f critical_dt)", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "dem_impact.png")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_fdm_prandtl(records, out_dir):
+    """fdm_prandtl.png: |q_ult / ((2 + pi) c_u) - 1| against wall_s, log-log, one series
+    per family (physical masses, mass scaled, ...); each point labelled with the zones
+    across the half footing."""
+    recs = [r for r in records if (number(r.get("error")) or 0) > 0 and (number(r.get("wall_s")) or 0) > 0]
+    if not recs:
+        return None
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    cmap = plt.get_cmap("tab10")
+    for i, fam in enumerate(OrderedDict.fromkeys(family(r) for r in recs)):
+        pts = sorted((number(r["wall_s"]), number(r["error"]), r.get("zones_footing")) for r in recs
+                     if family(r) == fam)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=MARKERS[i % len(MARKERS)], color=cmap(i % 10),
+                lw=1.2, ms=5, label=fam)
+        for x, y, nf in pts:
+            ax.annotate(f"{nf}", (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7, color=cmap(i % 10))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time, wall_s (s)")
+    ax.set_ylabel("|q_ult / ((2 + pi) c_u) - 1|")
+    ax.set_title("fdm_prandtl: smooth strip footing, error against wall time\n"
+                 "(labels: zones across the half footing)", fontsize=10)
+    ax.grid(True, which="major", alpha=0.45)
+    ax.grid(True, which="minor", alpha=0.15)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    path = os.path.join(out_dir, "fdm_prandtl.png")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", nargs="+", help="bench/results/<bench>.jsonl files")
@@ -251,7 +328,12 @@ def main(argv=None):
         sys.exit("plot_bench.py: no result lines in " + ", ".join(args.results))
     os.makedirs(args.out, exist_ok=True)
     for bench, records in benches.items():
-        for path in (plot_error(bench, records, args.out, not args.no_labels), plot_rate(bench, records, args.out)):
+        paths = [plot_error(bench, records, args.out, not args.no_labels), plot_rate(bench, records, args.out)]
+        if bench == "dem_impact":
+            paths.append(plot_dem_impact(records, args.out))
+        if bench == "fdm_prandtl":
+            paths.append(plot_fdm_prandtl(records, args.out))
+        for path in paths:
             if path:
                 rel = os.path.relpath(path)
                 print(f"plot_bench.py: wrote {path if rel.startswith('..') else rel}")

@@ -20,6 +20,7 @@
 #include "dfcouple/dem/hertz_mindlin.hpp"
 #include "dfcouple/dem/stiffness.hpp"
 #include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/fdm/footing.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
 #include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"

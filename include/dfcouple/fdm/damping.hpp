@@ -20,7 +20,7 @@ struct LocalDamping {
         if (!(alpha >= 0 && alpha < 1)) fail_input("fdm::LocalDamping alpha", alpha, "must lie in [0, 1) (FLAC's default 0.8)");
     }
     [[nodiscard]] real operator()(real f, real v) const noexcept {
-        const real s = v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0);
+        const real s = static_cast<real>(static_cast<int>(v > 0) - static_cast<int>(v < 0));  // sgn, branch-free
         return f - alpha * (f < 0 ? -f : f) * s;
     }
 };

@@ -33,13 +33,26 @@ struct Elastic {
         if (p.nu <= -1) fail_input("fdm::Elastic nu", p.nu, "must be > -1 (the shear modulus must be positive)");
     }
 
-    static void update(const params& p, state&, SymTensor& s, const SymTensor& de) noexcept {
-        const real G = p.shear(), lambda = p.bulk() - 2 * G / 3;
-        const real l = lambda * (de.xx + de.yy + de.zz);
+    /// The moduli update() needs, computed once per step by fdm::Domain (prepare()
+    /// hook) instead of once per triangle; the same operations, so the same bits.
+    struct prepared {
+        real G = 0, lambda = 0;
+    };
+    [[nodiscard]] static prepared prepare(const params& p) noexcept {
+        const real G = p.shear();
+        return {G, p.bulk() - 2 * G / 3};
+    }
+
+    static void update(const prepared& c, state&, SymTensor& s, const SymTensor& de) noexcept {
+        const real G = c.G;
+        const real l = c.lambda * (de.xx + de.yy + de.zz);
         s.xx += l + 2 * G * de.xx;
         s.yy += l + 2 * G * de.yy;
         s.zz += l + 2 * G * de.zz;
         s.xy += 2 * G * de.xy;
+    }
+    static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        update(prepare(p), st, s, de);
     }
 
     [[nodiscard]] static real wave_modulus(const params& p) noexcept { return p.oedometric(); }

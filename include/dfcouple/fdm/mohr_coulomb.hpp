@@ -117,8 +117,20 @@ struct MohrCoulomb {
 
     [[nodiscard]] static real wave_modulus(const params& p) noexcept { return p.oedometric(); }
 
+    /// The constants update() needs, computed once per step by fdm::Domain (its
+    /// prepare() hook) instead of in every call; the same operations, so the same bits.
+    struct prepared {
+        real G = 0, K = 0, nphi = 1, npsi = 1, st_cut = 0, cohesion = 0;
+    };
+    [[nodiscard]] static prepared prepare(const params& p) noexcept {
+        return {p.shear(), p.bulk(), p.n_phi(), p.n_psi(), p.tension_cutoff(), p.cohesion};
+    }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
-        const real G = p.shear(), K = p.bulk();
+        update(prepare(p), st, s, de);
+    }
+
+    static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        const real G = p.G, K = p.K;
         const real a1 = K + 4 * G / 3, a2 = K - 2 * G / 3;
         // Elastic trial.
         {
@@ -141,9 +153,9 @@ struct MohrCoulomb {
         if (slot[ix[2]] < slot[ix[1]]) std::swap(ix[1], ix[2]);
         const Vec3 sig{slot[ix[0]], slot[ix[1]], slot[ix[2]]};
 
-        const real nphi = p.n_phi(), npsi = p.n_psi(), sq = std::sqrt(nphi);
+        const real nphi = p.nphi, npsi = p.npsi, sq = std::sqrt(nphi);
         const real kc = 2 * p.cohesion * sq;
-        const real st_cut = p.tension_cutoff();
+        const real st_cut = p.st_cut;
         const bool has_t = std::isfinite(st_cut);
         const real scale = std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion;
         const real tol = 1e-12 * scale;

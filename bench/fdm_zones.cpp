@@ -1,0 +1,242 @@
+// FDM zone-loop benchmark: zone-steps per second of fdm::Domain on square grids of
+// 1 m zones (100x100, 200x200, 400x400), the scene of the yardstick kernel
+// ../shared/limits/flac2d.cpp: rho = 2000 kg/m^3, E = 100 MPa, nu = 0.3, gravity,
+// fixed base, rollers on the sides, local damping 0.8, plane strain, mixed
+// discretization. Cases (family "<material>_t<threads>", case "<family>_<n>"):
+//
+//   elastic      fdm::Elastic
+//   mc           fdm::MohrCoulomb c = 10 kPa, phi = 30 (the yardstick's; few zones yield)
+//   mc_yield     fdm::MohrCoulomb c = 0, phi = 10: K_a = 0.70 > K0 = 0.43, so nearly
+//                every zone yields (the yield_fraction field reports it)
+//
+// each with 1 and 2 OpenMP threads (omp_set_num_threads; a build without OpenMP runs
+// 1 thread only). Every case is a fresh domain stepped for a warm-up, then timed
+// (bench::repeat, the fastest loop). Extra fields: ns_per_zone_step, yield_fraction,
+// speedup (2 threads over 1, same case), load (the 1-minute load average).
+//
+// In the same run the yardstick is compiled (g++ -O3 -march=native, into a temporary
+// folder) and run on the same grid right after our elastic single-thread case of each
+// size ("code": "yardstick", so both see about the same machine load); a ratio line per
+// size compares our elastic single-thread rate with it, and the LAST line is
+//   {"ratio_vs_yardstick_200": R}
+// (R > 1: dfcouple is faster). The yardstick's path can be overridden with the
+// environment variable DFCOUPLE_YARDSTICK_FLAC2D; when it cannot be built, R is null.
+//
+// Usage: bench_fdm_zones [quick]   (quick: the 100x100 and 200x200 grids, fewer steps)
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "bench.hpp"
+#include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
+
+using namespace dfcouple;
+namespace bench = dfcouple::bench;
+
+namespace {
+
+constexpr const char* bench_name = "fdm_zones";
+constexpr double rho = 2000, E = 1e8, nu = 0.3;
+
+fdm::Mesh square_grid(std::size_t n) {
+    const auto xs = fdm::graded_axis(0, static_cast<real>(n), n);
+    return fdm::rectangle_grid(xs, xs);
+}
+
+template <class Domain>
+void set_up(Domain& d) {
+    d.fix("bottom", fdm::Fix::xy);
+    d.fix("left", fdm::Fix::x);
+    d.fix("right", fdm::Fix::x);
+    d.set_gravity(Vec2(0, -9.81));
+}
+
+template <class Domain>
+double yield_fraction(const Domain& d) {
+    if constexpr (std::is_same_v<typename Domain::constitutive_type, fdm::MohrCoulomb>) {
+        std::size_t y = 0;
+        for (std::size_t z = 0; z < d.zone_count(); ++z)
+            for (int t = 0; t < 4; ++t) y += d.triangle_state(z, t).elastic() ? 0 : 1;
+        return static_cast<double>(y) / (4.0 * static_cast<double>(d.zone_count()));
+    } else {
+        return 0.0;
+    }
+}
+
+struct Result {
+    bench::Record rec;
+    double yield = 0;
+};
+
+// warm: steps before timing (lets the MC cases reach their plastic state).
+template <class Domain>
+Result run_case(const std::string& material, const typename Domain::params& mat, std::size_t n, int threads,
+                std::int64_t steps, std::int64_t warm) {
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    Result out;
+    const auto rep = bench::repeat(
+        [&] {
+            bench::Timer wall;
+            Domain d(square_grid(n), mat, rho);
+            set_up(d);
+            const real dt = 0.9 * d.critical_dt();
+            for (std::int64_t s = 0; s < warm; ++s) d.step(dt);
+            bench::Timer loop;
+            for (std::int64_t s = 0; s < steps; ++s) d.step(dt);
+            const double loop_s = loop.seconds();
+            out.yield = yield_fraction(d);
+            bench::do_not_optimize(d.unbalanced_ratio());
+            return bench::Timing{loop_s, wall.seconds()};
+        },
+        bench::RepeatPolicy{.min_runs = 2, .max_runs = 5, .min_total_s = 0.5});
+    const std::string family = fmt::format("{}_t{}", material, threads);
+    out.rec = bench::Record{.bench = bench_name,
+                            .case_name = fmt::format("{}_{}", family, n),
+                            .family = family,
+                            .n = static_cast<std::int64_t>(n * n),
+                            .steps = steps,
+                            .threads = threads,
+                            .loop_s = rep.best.loop_s,
+                            .wall_s = rep.best.wall_s};
+    return out;
+}
+
+// The yardstick: build once, run per size; its rate from "-> R zone-steps/s".
+struct Yardstick {
+    std::filesystem::path exe;
+    bool ok = false;
+
+    Yardstick() {
+        const char* env = std::getenv("DFCOUPLE_YARDSTICK_FLAC2D");
+        const std::filesystem::path src = env && *env ? env : "/work/shared/limits/flac2d.cpp";
+        const std::filesystem::path dir = std::filesystem::temp_directory_path() / "dfcouple_bench_fdm_zones";
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        exe = dir / "flac2d";
+        if (!std::filesystem::exists(src)) {
+            bench::note("yardstick source {} not found: no ratio\n", src.string());
+            return;
+        }
+        const std::string cmd =
+            fmt::format("g++ -O3 -march=native -std=c++17 '{}' -o '{}' 2>&1", src.string(), exe.string());
+        bench::note("building the yardstick: {}\n", cmd);
+        ok = std::system(cmd.c_str()) == 0;
+        if (!ok) bench::note("yardstick build failed: no ratio\n");
+    }
+
+    // zone-steps/s of `flac2d n steps` (7 timed repetitions of steps / 7), NaN on failure.
+    [[nodiscard]] double rate(std::size_t n, std::int64_t steps, double& loop_s) const {
+        loop_s = std::numeric_limits<double>::quiet_NaN();
+        if (!ok) return std::numeric_limits<double>::quiet_NaN();
+        const std::filesystem::path out = exe.parent_path() / fmt::format("out_{}.txt", n);
+        const std::string cmd = fmt::format("'{}' {} {} > '{}'", exe.string(), n, steps, out.string());
+        if (std::system(cmd.c_str()) != 0) return std::numeric_limits<double>::quiet_NaN();
+        std::ifstream f(out);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        const std::string text = ss.str();
+        bench::note("yardstick: {}", text);
+        const auto arrow = text.find("-> ");
+        const auto median = text.find("median ");
+        if (arrow == std::string::npos) return std::numeric_limits<double>::quiet_NaN();
+        if (median != std::string::npos) loop_s = std::strtod(text.c_str() + median + 7, nullptr);
+        return std::strtod(text.c_str() + arrow + 3, nullptr);
+    }
+};
+
+// Runs the yardstick on the n x n grid, prints its line and the ratio line against
+// `ours`; returns its rate (NaN when it could not run).
+double yardstick_case(const Yardstick& y, std::size_t n, std::int64_t steps, const bench::Record& ours) {
+    const std::int64_t ysteps = 7 * std::max<std::int64_t>(1, steps / 2);
+    double loop_s = 0;
+    const double yr = y.rate(n, ysteps, loop_s);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const bench::Record peer{.bench = bench_name,
+                             .code = "yardstick",
+                             .case_name = fmt::format("elastic_t1_{}", n),
+                             .family = "elastic_t1",
+                             .n = static_cast<std::int64_t>(n * n),
+                             .steps = ysteps / 7,
+                             .threads = 1,
+                             .loop_s = std::isfinite(yr) ? static_cast<double>(n * n) *
+                                                               static_cast<double>(ysteps / 7) / yr
+                                                         : nan};
+    bench::JsonLine pj = bench::record(peer);
+    pj.add("ns_per_zone_step", 1e9 / yr).add("load", bench::load_average());
+    pj.print();
+    bench::ratio_record(ours, peer).print();
+    return yr;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const bool quick = argc > 1 && std::string(argv[1]) == "quick";
+    std::vector<std::size_t> sizes{100, 200};
+    if (!quick) sizes.push_back(400);
+    // about 1e7 zone-steps per timed elastic loop (2.5e6 quick), a quarter for Mohr-Coulomb
+    const auto steps_for = [&](std::size_t n) {
+        return static_cast<std::int64_t>((quick ? 2.5e6 : 1e7) / static_cast<double>(n * n)) + 1;
+    };
+#ifdef _OPENMP
+    const std::vector<int> thread_counts{1, 2};
+#else
+    const std::vector<int> thread_counts{1};
+    bench::note("built without OpenMP: 1 thread only\n");
+#endif
+    const fdm::Elastic::params el{E, nu};
+    const fdm::MohrCoulomb::params mc{.E = E, .nu = nu, .cohesion = 1e4, .friction = 30};
+    const fdm::MohrCoulomb::params mcy{.E = E, .nu = nu, .cohesion = 0, .friction = 10};
+    const Yardstick y;
+    double ratio200 = std::numeric_limits<double>::quiet_NaN();
+    for (const std::size_t n : sizes) {
+        for (const std::string material : {"elastic", "mc", "mc_yield"}) {
+            // Mohr-Coulomb steps cost several elastic ones: a quarter of the zone-steps
+            const std::int64_t steps = material == "elastic" ? steps_for(n) : steps_for(n) / 4 + 1;
+            const std::int64_t warm = std::max<std::int64_t>(20, steps / 4);
+            double rate1 = 0;
+            for (const int th : thread_counts) {
+                Result r;
+                if (material == "elastic")
+                    r = run_case<fdm::Domain<fdm::Elastic>>(material, el, n, th, steps, warm);
+                else
+                    r = run_case<fdm::Domain<fdm::MohrCoulomb>>(material, material == "mc" ? mc : mcy, n, th,
+                                                                steps, material == "mc" ? warm : 4 * warm);
+                const double rate = r.rec.rate();
+                if (th == 1) rate1 = rate;
+                bench::JsonLine j = bench::record(r.rec);
+                j.add("ns_per_zone_step", 1e9 / rate).add("yield_fraction", r.yield);
+                if (th > 1) j.add("speedup", rate / rate1);
+                j.add("load", bench::load_average());
+                j.print();
+                bench::note("{:>9} {}x{} threads {}: {:.3e} zone-steps/s, {:.1f} ns/zone-step, yield {:.1f} %\n",
+                            material, n, n, th, rate, 1e9 / rate, 100 * r.yield);
+                if (material == "elastic" && th == 1) {  // the yardstick right after, on the same grid
+                    const double yr = yardstick_case(y, n, steps_for(n), r.rec);
+                    if (n == 200) ratio200 = rate / yr;
+                }
+            }
+        }
+    }
+    bench::JsonLine().add("ratio_vs_yardstick_200", ratio200).print();
+    return 0;
+}
