@@ -11,6 +11,8 @@
 #    A bench that fails leaves its previous results untouched;
 # 3. draws the charts: /usr/bin/python3 scripts/plot_bench.py <results>...
 #    --out docs/img.
+# dem_dense needs LAMMPS (lmp); it is installed here with apt-get when missing.
+# DFCOUPLE_DENSE_STEPS, DFCOUPLE_DENSE_160K=1: see docs/bench.md.
 # OMP_NUM_THREADS defaults to 1 (what the benches report as "threads" when it
 # is unset); DFCOUPLE_JOBS (default 2) sets the build's parallelism;
 # DFCOUPLE_WERROR (default ON) is passed to CMake.
@@ -47,6 +49,19 @@ else
     exit 2
   fi
 fi
+
+# bench_dem_dense runs LAMMPS (Debian package lammps, binary lmp, or $DFCOUPLE_LAMMPS)
+# in the same invocation: install it when it is missing.
+for name in "${names[@]}"; do
+  if [[ "$name" == dem_dense ]] && ! command -v "${DFCOUPLE_LAMMPS:-lmp}" >/dev/null 2>&1; then
+    echo "bench.sh: LAMMPS (lmp) not found; installing the Debian package lammps" >&2
+    sudo_cmd=()
+    if ((EUID != 0)); then sudo_cmd=(sudo); fi
+    "${sudo_cmd[@]}" apt-get install -y lammps >&2 || {
+      echo "bench.sh: could not install lammps; bench_dem_dense will fail" >&2
+    }
+  fi
+done
 
 targets=()
 for name in "${names[@]}"; do

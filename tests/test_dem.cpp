@@ -42,8 +42,8 @@ struct Impact {
     double e, duration;
 };
 
-// Run until the bodies have separated; the contact duration is the number of force
-// passes with a contact times dt.
+// Run until the bodies have separated (one step past the first pass without contact);
+// the contact duration is the number of force passes with a contact times dt.
 template <class D>
 Impact run_impact(D& d, double dt, double vn0, auto&& normal_velocity) {
     long in_contact = 0;
@@ -55,6 +55,7 @@ Impact run_impact(D& d, double dt, double vn0, auto&& normal_velocity) {
             ++in_contact;
             touched = true;
         } else if (touched) {
+            d.integrate(dt);  // the pass after the release carries its timing correction
             break;
         }
         d.integrate(dt);
@@ -64,48 +65,61 @@ Impact run_impact(D& d, double dt, double vn0, auto&& normal_velocity) {
 
 }  // namespace
 
-// The gated runs use omega_n dt = 0.005; omega_n dt = 0.01 is printed too: there the
-// onset of the contact within a step (the force switches on at the first sample) makes
-// an impulse error of ~1e-4 that e = 0.1 amplifies by (1 + e)/e to ~0.6 %.
+// omega_n dt = 0.005 and 0.01, each over eight impact phases (the initial gap shifted
+// by fractions of v dt, so that the contact begins and ends at every position within
+// a step). With the domain's contact-timing correction (DomainOptions::
+// correct_contact_timing, on by default) the force jump at onset and release (the
+// dashpot's c v) is charged for the part of the step the contact really lasted, and
+// the restitution error is second order; without it (LAMMPS's scheme) it is first
+// order and phase dependent, up to ~0.6 % at e = 0.1 and omega_n dt = 0.01 (reported).
 TEST_CASE("normal impact: restitution and contact duration of the linear spring-dashpot", "[dem][impact]") {
-    const double kn = 1e5;
-    for (double wdt : {0.005, 0.01})
-    for (double e : {0.9, 0.5, 0.1}) {
-        const bool gate = wdt <= 0.005;
-        const double zeta = zeta_of(e);
-        const LinearContact::params p{kn, kn, 0, zeta};
-        const double v = 0.5;
-        // restitution and duration against the closed forms; gated at omega_n dt <= 0.005
-        auto check_impact = [&](const char* pair, const Impact& im, double wn) {
-            const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
-            std::printf("[dem] %s e = %.2f, omega_n dt = %.3f: restitution %.6f (error %.2e), duration %.6g s vs "
-                        "%.6g s (error %.2e)%s\n",
-                        pair, e, wdt, im.e, rel(im.e, e), im.duration, tc, rel(im.duration, tc),
-                        gate ? "" : " (reported)");
-            if (gate) {
-                CHECK(rel(im.e, e) < 0.005);
-                CHECK(rel(im.duration, tc) < 0.005);
+    const double kn = 1e5, v = 0.5;
+    constexpr int phases = 8;
+    for (bool corrected : {true, false})
+        for (double wdt : {0.005, 0.01})
+            for (double e : {0.9, 0.5, 0.1}) {
+                const double zeta = zeta_of(e);
+                const LinearContact::params p{kn, kn, 0, zeta};
+                DomainOptions o;
+                o.correct_contact_timing = corrected;
+                double worst_e[2] = {0, 0}, worst_t[2] = {0, 0};
+                for (int ph = 0; ph < phases; ++ph) {
+                    const double shift = static_cast<double>(ph) / phases;
+                    {  // disc-disc
+                        Domain<> d(p, o);
+                        const double meff = disc_mass() / 2, wn = std::sqrt(kn / meff), dt = wdt / wn;
+                        const double gap = 1e-4 + shift * v * dt;
+                        d.add_disc(Vec2(-R - gap, 0), R, rho, Vec2(v, 0));
+                        d.add_disc(Vec2(R + gap, 0), R, rho, Vec2(-v, 0));
+                        const Impact im =
+                            run_impact(d, dt, 2 * v, [&] { return d.velocity(1).x() - d.velocity(0).x(); });
+                        const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
+                        worst_e[0] = std::max(worst_e[0], rel(im.e, e));
+                        worst_t[0] = std::max(worst_t[0], rel(im.duration, tc));
+                    }
+                    {  // disc-wall
+                        Domain<> d(p, o);
+                        const double wn = std::sqrt(kn / disc_mass()), dt = wdt / wn;
+                        d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+                        d.add_disc(Vec2(0.001, R + 1e-4 + shift * v * dt), R, rho, Vec2(0, -v));
+                        const Impact im = run_impact(d, dt, v, [&] { return d.velocity(0).y(); });
+                        const double tc = pi / (wn * std::sqrt(1 - zeta * zeta));
+                        worst_e[1] = std::max(worst_e[1], rel(im.e, e));
+                        worst_t[1] = std::max(worst_t[1], rel(im.duration, tc));
+                    }
+                }
+                const char* pairs[2] = {"disc-disc", "disc-wall"};
+                for (int k = 0; k < 2; ++k) {
+                    std::printf("[dem] %s e = %.2f, omega_n dt = %.3f, timing correction %s: worst over %d phases: "
+                                "restitution error %.2e, duration error %.2e%s\n",
+                                pairs[k], e, wdt, corrected ? "on" : "off", phases, worst_e[k], worst_t[k],
+                                corrected ? "" : " (reported)");
+                    if (corrected) {
+                        CHECK(worst_e[k] < 0.005);
+                        CHECK(worst_t[k] < 0.005);
+                    }
+                }
             }
-        };
-        SECTION("disc-disc e = " + std::to_string(e) + " omega_n dt = " + std::to_string(wdt)) {
-            Domain<> d(p);
-            d.add_disc(Vec2(-R - 1e-4, 0), R, rho, Vec2(v, 0));
-            d.add_disc(Vec2(R + 1e-4, 0), R, rho, Vec2(-v, 0));
-            const double meff = disc_mass() / 2, wn = std::sqrt(kn / meff);
-            const double dt = wdt / wn;
-            const Impact im = run_impact(d, dt, 2 * v, [&] { return d.velocity(1).x() - d.velocity(0).x(); });
-            check_impact("disc-disc", im, wn);
-        }
-        SECTION("disc-wall e = " + std::to_string(e) + " omega_n dt = " + std::to_string(wdt)) {
-            Domain<> d(p);
-            d.add_wall(Vec2(-1, 0), Vec2(1, 0));
-            d.add_disc(Vec2(0.001, R + 1e-4), R, rho, Vec2(0, -v));
-            const double wn = std::sqrt(kn / disc_mass());
-            const double dt = wdt / wn;
-            const Impact im = run_impact(d, dt, v, [&] { return d.velocity(0).y(); });
-            check_impact("disc-wall", im, wn);
-        }
-    }
 }
 
 TEST_CASE("oblique impact with friction in the gross-sliding regime matches the impulse solution", "[dem][impact]") {
@@ -402,8 +416,10 @@ TEST_CASE("elastic assembly without friction or damping conserves energy", "[dem
                 steps, r.dt, r.dt / r.crit, r.max_dev, r.drift, r.contacts);
     CHECK(r.contacts > 15);
     CHECK(r.max_dev < 1e-3);
-    // at the default safety factor (0.8 x the smallest critical_dt of the run above): reported, not gated
-    const EnergyRun q = elastic_energy_run(200, 0.8 * r.crit / r.dt * 0.03, false);
+    // a gas of colliding discs at the default safety factor (x the smallest critical_dt of the run above):
+    // reported, not gated (every contact onset within a step costs O((omega dt)^2); the dense assembly of
+    // test_dem_verify.cpp is the gated case)
+    const EnergyRun q = elastic_energy_run(200, DomainOptions{}.safety * r.crit / r.dt * 0.03, false);
     std::printf("[dem] elastic box at dt = %.3g s (%.2f x critical_dt): max |E/E0 - 1| = %.2e over 200 steps\n", q.dt,
                 q.dt / r.crit, q.max_dev);
 }
@@ -575,7 +591,9 @@ TEST_CASE("a packing on an interface wall driven by spring nodes settles with th
     iface.add(0, 1, 0);
     Coupler cpl(dem, fdm, iface);
     dem.compute_forces();
-    const double dt = 0.4 * cpl.stable_step().window;
+    // below the coupled window and the DEM's own guard (safety x critical_dt, which the
+    // contacts formed on landing lower)
+    const double dt = 0.6 * dem.options().safety * cpl.stable_step().window;
     double err = 1, worst = 0;
     int k = 0;
     for (; k < 40000; ++k) {

@@ -17,11 +17,12 @@
 // A default-constructed state is bonded: every contact is bonded when it forms. To
 // model unbonded contacts set state.bond = BondStatus::broken (or use Base).
 //
-// Limitation inside dem::Domain (domain.hpp, pair_contacts / wall_contacts_pass): a pair
-// is evaluated only while it overlaps; at zero overlap the domain resets the state and
-// applies no force. So in the domain a bond carries no tension (a bonded pair that
-// opens is released without a force, whatever its strength) and a pair that touches
-// again starts bonded again. Compression and shear of a bonded, overlapping pair work.
+// Inside dem::Domain as the domain's law: the ordinary contact list evaluates a pair
+// only while it overlaps and resets its state at zero overlap, so there this law
+// carries no tension and every contact that forms starts bonded. For bonds that carry
+// tension at any gap and are made only where asked, use the domain's bond list
+// (Domain::bond, Domain::bond_touching; docs/dem.md "Bonds in the domain"), which
+// evaluates the same bond model on top of any law.
 #include <concepts>
 
 #include "dfcouple/core/contact.hpp"

@@ -24,13 +24,25 @@
 //   critical_dt() unless DomainOptions::check_stable_step is false, and stops with an
 //   instability_error naming the body when the state turns non-finite, a body moves
 //   more than its radius in one step, or a pebble goes through a wall (tunnelling).
+// - Bonds (bond(), bond_touching()): a list of bonded pebble pairs evaluated in every
+//   force pass at any gap, in tension too, until the bond breaks at its normal
+//   (tensile) or shear strength; the pair then continues as an ordinary contact of
+//   the law, and a pair that touches for the first time later is unbonded.
+// - Read-only views: for_each_contact() (the contact network of the last pass),
+//   energy_accounts() (friction, dashpot and damping dissipation, bond breakage, wall
+//   work), contact_statistics(), unbalanced_force_ratio().
+// - save() / restore(): the whole state to a binary file (state.hpp); a restored run
+//   continues bit-identically.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "dfcouple/core/concepts.hpp"
@@ -43,6 +55,7 @@
 #include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/neighbours.hpp"
+#include "dfcouple/dem/state.hpp"
 #include "dfcouple/dem/timestep.hpp"
 #include "dfcouple/dem/walls.hpp"
 
@@ -52,8 +65,66 @@ struct DomainOptions {
     real thickness = 1;              ///< slice thickness (m): masses and inertias are per this thickness
     Vec2 gravity = Vec2::Zero();     ///< (m/s^2)
     real skin = 0;                   ///< Verlet skin (m); 0: half the smallest pebble radius
-    real safety = 0.8;               ///< a step may be at most safety x critical_dt()
+    real safety = 0.5;               ///< a step may be at most safety x critical_dt()
     bool check_stable_step = true;   ///< false: no refusal (stability studies); runaway is still detected
+    bool energy_accounts = true;     ///< false: no friction / dashpot / damping / wall-work bookkeeping in the passes
+    /// true: the part of a contact force that jumps when a contact starts or ends (a
+    /// dashpot's c v: the law evaluated at zero overlap) is charged for the part of the
+    /// step the contact really lasted (docs/dem.md, "Contact timing"); this makes the
+    /// restitution error second order in dt instead of first order. false: the plain
+    /// sampled scheme (as LAMMPS), e.g. for like-for-like comparisons.
+    bool correct_contact_timing = true;
+};
+
+/// What kind of contact a ContactInfo describes.
+enum class ContactKind : unsigned char { pebble_pebble, pebble_wall };
+
+/// One contact of the last force pass, as for_each_contact() reports it.
+struct ContactInfo {
+    static constexpr std::size_t no_body = static_cast<std::size_t>(-1);
+    ContactKind kind = ContactKind::pebble_pebble;
+    std::size_t pebble1 = 0, body1 = 0;  ///< side 1: a pebble and its body
+    std::size_t side2 = 0;               ///< the other pebble (pebble_pebble) or the wall (pebble_wall)
+    std::size_t body2 = no_body;         ///< body of the other pebble; no_body for a wall
+    Vec2 point = Vec2::Zero();           ///< contact point: middle of the overlap, or the closest point on the wall
+    Vec2 normal = Vec2::UnitY();         ///< unit normal, side 1 -> side 2
+    Vec2 force = Vec2::Zero();           ///< F^[C], the force on side 2 (side 1 receives -force) (N)
+    real normal_force = 0;               ///< force . normal, > 0 in compression (N)
+    real shear_force = 0;                ///< force . perp(normal) (N)
+    real overlap = 0;                    ///< > 0 in contact; <= 0 only for a bond held in tension (m)
+    bool bonded = false;                 ///< an intact bond
+};
+
+/// Strength and stiffness of a bond between two pebbles.
+struct BondParams {
+    real normal_strength = 0;  ///< tensile force at which it breaks (N), > 0
+    real shear_strength = 0;   ///< shear force at which it breaks (N), > 0
+    real kn = 0;  ///< normal stiffness in tension (N/m); 0: the law's normal stiffness at zero overlap
+    real ks = 0;  ///< shear stiffness (N/m); 0: the law's shear stiffness at zero overlap
+};
+
+/// One intact bond as bonds() reports it.
+struct BondInfo {
+    std::size_t pebble1 = 0, pebble2 = 0;
+    real normal_force = 0, shear_force = 0;  ///< of the last pass (N), normal > 0 in compression
+    real gap = 0;                            ///< centre distance - radii (m), < 0 when overlapping
+};
+
+/// Energy bookkeeping since construction (J); all terms >= 0 except wall_work.
+struct EnergyAccounts {
+    real friction = 0;       ///< slip work at the Coulomb limit: -(F_s,old + F_s) du_s / 2 - (F_s^2 - F_s,old^2) / (2 k_s)
+    real dashpot = 0;        ///< viscous contact dashpots: c (V.n)^2 dt
+    real local_damping = 0;  ///< work taken out by the damping policy: -(dF . v + dT omega) dt
+    real bond_breakage = 0;  ///< strain energy a bond held when it broke, minus what the contact keeps
+    real wall_work = 0;      ///< work done by the walls on the discs: -F^[C] . (wall point displacement)
+    [[nodiscard]] real dissipated() const noexcept { return friction + dashpot + local_damping + bond_breakage; }
+};
+
+/// Contact force and overlap statistics of the last pass (pebble-pebble, pebble-wall and bonds).
+struct ContactStatistics {
+    std::size_t contacts = 0;  ///< contacts counted (touching, or bonded)
+    real mean_force = 0, max_force = 0;      ///< |F^[C]| (N)
+    real mean_overlap = 0, max_overlap = 0;  ///< over the contacts with overlap > 0 (m)
 };
 
 template <ContactModel Law = LinearContact, DampingPolicy Damping = NoDamping>
@@ -149,20 +220,27 @@ public:
     /// A force pass at the current positions: neighbour lists (rebuilt if needed),
     /// contact forces, wall loads, the stiffness sums of the critical step.
     void compute_forces() {
-        if (dirty_ || needs_rebuild()) rebuild();
+        // the stiffness sums of critical_dt() (which the stable-step guard reads) are
+        // refreshed after each neighbour rebuild and on every 16th pass, not on every pass
+        stiff_pass_ = passes_ % 16 == 0;
+        if (dirty_ || needs_rebuild()) {
+            rebuild();
+            stiff_pass_ = true;
+        }
         const std::size_t nb = bodies_.size();
         for (std::size_t b = 0; b < nb; ++b) {
             v_pass_[b] = bodies_.v[b] + (0.5 * last_dt_) * acc_[b];
             w_pass_[b] = bodies_.omega[b] + 0.5 * last_dt_ * alpha_[b];
             bodies_.force[b] = bodies_.mass[b] * opt_.gravity;
             bodies_.torque[b] = 0;
-            stiff_[b] = {};
+            if (stiff_pass_) stiff_[b] = {};
         }
         for (std::size_t w = 0; w < walls_.size(); ++w) {
             walls_.contacts[w].clear();
             walls_.stiffness[w] = 0;
         }
         pair_contacts();
+        if (!bonds_.empty()) bond_pass();
         wall_contacts_pass();
         x_last_ = bodies_.x;
         th_last_ = bodies_.theta;
@@ -176,7 +254,7 @@ public:
     /// Advance the bodies by dt with the forces of the last pass (damping applied here).
     void integrate(real dt) {
         if (!(std::isfinite(dt) && dt > 0)) fail_input("dem::Domain step dt", dt, "must be finite and > 0");
-        if (opt_.check_stable_step) {
+        if (opt_.check_stable_step && (stiff_pass_ || dt != last_dt_)) {
             const real crit = critical_dt();
             if (dt > opt_.safety * crit) {
                 throw input_error(fmt::format(
@@ -193,19 +271,27 @@ public:
             if constexpr (Damping::enabled) Damping::apply(damp_, f, t, bodies_.v[b], bodies_.omega[b]);
             acc_[b] = f / bodies_.mass[b];
             alpha_[b] = t / bodies_.inertia[b];
+            if constexpr (Damping::enabled) {
+                if (opt_.energy_accounts) {  // the damping force's work at the mid-step velocity v(t)
+                    const Vec2 vm = bodies_.v[b] + (0.5 * dt) * acc_[b];
+                    const real wm = bodies_.omega[b] + 0.5 * dt * alpha_[b];
+                    energy_.local_damping -= ((f - bodies_.force[b]).dot(vm) + (t - bodies_.torque[b]) * wm) * dt;
+                }
+            }
             bodies_.v[b] += dt * acc_[b];
             bodies_.omega[b] += dt * alpha_[b];
             const Vec2 dx = dt * bodies_.v[b];
             bodies_.x[b] += dx;
             bodies_.theta[b] += dt * bodies_.omega[b];
-            if (!bodies_.x[b].allFinite() || !bodies_.v[b].allFinite() || !std::isfinite(bodies_.omega[b]) ||
-                !std::isfinite(bodies_.theta[b])) {
+            // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
+            if (!std::isfinite(bodies_.x[b].x() + bodies_.x[b].y() + bodies_.v[b].x() + bodies_.v[b].y() +
+                               bodies_.omega[b] + bodies_.theta[b])) {
                 throw instability_error(fmt::format(
                     "dfcouple: dem::Domain body {} has a non-finite state at step {} (t = {:.6g} s, dt = {:.6g} s): "
                     "the run is unstable; reduce dt (critical_dt estimate {:.6g} s)",
                     b, steps_, time_, dt, critical_dt()));
             }
-            if (dx.norm() > bodies_.radius[b]) {
+            if (dx.squaredNorm() > bodies_.radius[b] * bodies_.radius[b]) {
                 throw instability_error(fmt::format(
                     "dfcouple: dem::Domain body {} moved {:.6g} m in one step, more than its radius {:.6g} m, at step "
                     "{} (t = {:.6g} s, dt = {:.6g} s, speed {:.6g} m/s): the run is unstable or the step too large "
@@ -234,7 +320,8 @@ public:
         integrate(dt);
     }
 
-    /// The stability limit estimate of the last force pass (s), rule in timestep.hpp.
+    /// The stability limit estimate (s), rule in timestep.hpp, from the stiffness sums
+    /// of the last refreshing pass (every neighbour rebuild and every 16th pass).
     [[nodiscard]] real critical_dt() const {
         const real w2 = max_omega2(nullptr);
         const real f = std::min(damping_step_factor<Law>(law_), damping_step_factor<Law>(wall_law_));
@@ -286,19 +373,22 @@ public:
     }
     [[nodiscard]] real kinetic_energy() const noexcept { return translational_kinetic_energy() + rotational_kinetic_energy(); }
     /// Kinetic energy at the time of the last force pass: the stored velocities advanced
-    /// by dt/2 with that pass's (undamped) accelerations, for energy balances of
+    /// by dt/2 with that pass's accelerations (damped, with a damping policy), for energy balances of
     /// leapfrog runs. Call it right after compute_forces(), dt = the step in use (J).
     [[nodiscard]] real kinetic_energy_at_pass(real dt) const noexcept {
         real e = 0;
         for (std::size_t b = 0; b < bodies_.size(); ++b) {
-            const Vec2 v = bodies_.v[b] + (0.5 * dt / bodies_.mass[b]) * bodies_.force[b];
-            const real w = bodies_.omega[b] + 0.5 * dt * bodies_.torque[b] / bodies_.inertia[b];
+            Vec2 f = bodies_.force[b];
+            real t = bodies_.torque[b];
+            if constexpr (Damping::enabled) Damping::apply(damp_, f, t, bodies_.v[b], bodies_.omega[b]);
+            const Vec2 v = bodies_.v[b] + (0.5 * dt / bodies_.mass[b]) * f;
+            const real w = bodies_.omega[b] + 0.5 * dt * t / bodies_.inertia[b];
             e += 0.5 * bodies_.mass[b] * v.squaredNorm() + 0.5 * bodies_.inertia[b] * w * w;
         }
         return e;
     }
-    /// Elastic energy stored in the contacts at the last pass (J); 0 for a law without
-    /// `energy(params, state, overlap)`.
+    /// Elastic energy stored in the contacts and bonds at the last pass (J); the law's
+    /// part is 0 for a law without `energy(params, state, overlap)`.
     [[nodiscard]] real strain_energy() const noexcept {
         real e = 0;
         if constexpr (requires(const law_state& s) { { Law::energy(law_, s, real(0)) } -> std::convertible_to<real>; }) {
@@ -307,6 +397,7 @@ public:
             for (const WallPair& c : pw_)
                 if (c.touching) e += Law::energy(wall_law_, c.s, c.overlap);
         }
+        for (const Bond& b : bonds_) e += bond_energy(b, b.overlap, b.fs);
         return e;
     }
     /// -sum m g . x (J), zero without gravity.
@@ -318,7 +409,7 @@ public:
     /// Pebble-pebble contacts of the last pass (bodies in contact at two pebble pairs count twice).
     [[nodiscard]] std::size_t contact_count() const noexcept {
         std::size_t n = 0;
-        for (const PairContact& c : pp_) n += c.touching ? 1 : 0;
+        for (const PairContact& c : pp_) n += c.touching && !c.bonded ? 1 : 0;
         return n;
     }
     /// Pebble-wall contacts of the last pass (after the one-per-vertex rule).
@@ -346,19 +437,304 @@ public:
         return l;
     }
 
+    // --- bonds --------------------------------------------------------------------------
+    /// Bond pebbles i and j (of two different bodies) at their present gap, which may be
+    /// any: the bond holds them in tension and shear until it breaks (see bond_pass). A
+    /// touching pair keeps its shear force as the bond's. Returns the number of intact bonds.
+    std::size_t bond(std::size_t i, std::size_t j, const BondParams& p) {
+        require_index("dem::Domain bond pebble i", i, pebbles_.size());
+        require_index("dem::Domain bond pebble j", j, pebbles_.size());
+        if (pebbles_.body[i] == pebbles_.body[j])
+            throw input_error(fmt::format("dfcouple: dem::Domain bond: pebbles {} and {} belong to one body ({})", i, j,
+                                          pebbles_.body[i]));
+        Bond b = make_bond(static_cast<index_t>(std::min(i, j)), static_cast<index_t>(std::max(i, j)), p);
+        const std::uint64_t key = pair_key(b.i, b.j);
+        const auto it = std::lower_bound(bonds_.begin(), bonds_.end(), key,
+                                         [](const Bond& x, std::uint64_t k) { return pair_key(x.i, x.j) < k; });
+        if (it != bonds_.end() && pair_key(it->i, it->j) == key)
+            throw input_error(fmt::format("dfcouple: dem::Domain bond: pebbles {} and {} are already bonded", b.i, b.j));
+        bonds_.insert(it, b);
+        dirty_ = true;  // the next pass maps the bond onto its candidate pair
+        return bonds_.size();
+    }
+
+    /// Bond every pair of pebbles of different bodies whose gap is <= `gap` (m, 0: the
+    /// touching ones) and for which keep(body_i, body_j) is true, e.g. "same cluster".
+    /// `gap` must not exceed the neighbour skin (skin()). Returns the number of new bonds.
+    template <class Keep>
+        requires std::is_invocable_r_v<bool, Keep, std::size_t, std::size_t>
+    std::size_t bond_touching(const BondParams& p, real gap, Keep&& keep) {
+        require_non_negative("dem::Domain bond_touching gap", gap);
+        if (dirty_ || needs_rebuild()) rebuild();
+        if (gap > skin_)
+            fail_input("dem::Domain bond_touching gap", gap, fmt::format("must be <= the neighbour skin {:.6g} m", skin_));
+        std::size_t added = 0;
+        std::vector<Bond> fresh;
+        for (const PairContact& c : pp_) {
+            if (c.bonded) continue;
+            const real dist = (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
+            if (dist - pebbles_.radius[c.i] - pebbles_.radius[c.j] > gap) continue;
+            const std::size_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
+            if (!keep(bi, bj)) continue;
+            fresh.push_back(make_bond(c.i, c.j, p));
+            ++added;
+        }
+        if (added > 0) {
+            std::vector<Bond> merged;
+            merged.reserve(bonds_.size() + fresh.size());
+            std::merge(bonds_.begin(), bonds_.end(), fresh.begin(), fresh.end(), std::back_inserter(merged),
+                       [](const Bond& a, const Bond& b) { return pair_key(a.i, a.j) < pair_key(b.i, b.j); });
+            bonds_.swap(merged);
+            dirty_ = true;
+        }
+        return added;
+    }
+    std::size_t bond_touching(const BondParams& p, real gap = 0) {
+        return bond_touching(p, gap, [](std::size_t, std::size_t) { return true; });
+    }
+
+    [[nodiscard]] std::size_t bond_count() const noexcept { return bonds_.size(); }
+    /// Bonds broken so far in tension (normal strength exceeded) and in shear.
+    [[nodiscard]] std::size_t broken_bonds_tension() const noexcept { return broken_tension_; }
+    [[nodiscard]] std::size_t broken_bonds_shear() const noexcept { return broken_shear_; }
+    [[nodiscard]] std::size_t broken_bond_count() const noexcept { return broken_tension_ + broken_shear_; }
+    /// The intact bonds (sorted by pebble pair) with the forces of the last pass.
+    [[nodiscard]] std::vector<BondInfo> bonds() const {
+        std::vector<BondInfo> out;
+        out.reserve(bonds_.size());
+        for (const Bond& b : bonds_) out.push_back({b.i, b.j, b.fn, b.fs, -b.overlap});
+        return out;
+    }
+
+    // --- contact network ----------------------------------------------------------------
+    /// Calls f(const ContactInfo&) for every touching contact of the last force pass and
+    /// every intact bond: pebble pairs by (i, j), then bonds by (i, j), then pebble-wall
+    /// contacts by (pebble, wall). Forces are the last pass's; point and normal are
+    /// computed from the positions at the call, so right after compute_forces() the
+    /// snapshot is exact (after integrate() the geometry is one step ahead).
+    template <class F>
+        requires std::is_invocable_v<F&, const ContactInfo&>
+    void for_each_contact(F&& f) const {
+        ContactInfo ci;
+        const auto pair_info = [&](index_t i, index_t j, real fn, real fs, bool bonded) {
+            const Vec2 d = pebbles_.x[j] - pebbles_.x[i];
+            const real dist = d.norm();
+            ci.kind = ContactKind::pebble_pebble;
+            ci.pebble1 = i;
+            ci.body1 = pebbles_.body[i];
+            ci.side2 = j;
+            ci.body2 = pebbles_.body[j];
+            ci.normal = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());
+            ci.overlap = pebbles_.radius[i] + pebbles_.radius[j] - dist;
+            ci.point = pebbles_.x[i] + (pebbles_.radius[i] - 0.5 * ci.overlap) * ci.normal;
+            ci.normal_force = fn;
+            ci.shear_force = fs;
+            ci.force = fn * ci.normal + fs * perp(ci.normal);
+            ci.bonded = bonded;
+            f(static_cast<const ContactInfo&>(ci));
+        };
+        for (const PairContact& c : pp_)
+            if (c.touching && !c.bonded) pair_info(c.i, c.j, c.fn, shear_force_of(c), false);
+        for (const Bond& b : bonds_) pair_info(b.i, b.j, b.fn, b.fs, true);
+        for (const WallPair& c : pw_) {
+            if (!c.touching) continue;
+            const WallKinematics& wk = walls_.now[c.wall];
+            const Vec2 xp = pebbles_.x[c.pebble];
+            const SegmentPoint q = closest_on_segment(wk.a, wk.b, xp);
+            const Vec2 d = q.point - xp;
+            const real dist = d.norm();
+            ci.kind = ContactKind::pebble_wall;
+            ci.pebble1 = c.pebble;
+            ci.body1 = pebbles_.body[c.pebble];
+            ci.side2 = c.wall;
+            ci.body2 = ContactInfo::no_body;
+            ci.point = q.point;
+            ci.normal = dist > 0 ? Vec2(d / dist) : Vec2(perp(wk.b - wk.a).normalized());
+            ci.overlap = pebbles_.radius[c.pebble] - dist;
+            ci.normal_force = c.fn;
+            ci.shear_force = shear_force_of(c);
+            ci.force = c.fn * ci.normal + ci.shear_force * perp(ci.normal);
+            ci.bonded = false;
+            f(static_cast<const ContactInfo&>(ci));
+        }
+    }
+
+    /// Friction, dashpot, damping and bond-breakage dissipation and the walls' work since
+    /// construction (DomainOptions::energy_accounts). The balance
+    ///   kinetic_energy_at_pass(dt) + strain_energy() + gravity_potential_energy()
+    ///     + dissipated() - wall_work
+    /// stays constant up to the integrator's O(dt^2) error.
+    [[nodiscard]] const EnergyAccounts& energy_accounts() const noexcept { return energy_; }
+
+    /// Force and overlap statistics over the contacts of the last pass (bonds included).
+    [[nodiscard]] ContactStatistics contact_statistics() const noexcept {
+        ContactStatistics st;
+        std::size_t no = 0;
+        const auto add = [&](real fn, real fs, real overlap) {
+            const real f = std::hypot(fn, fs);
+            ++st.contacts;
+            st.mean_force += f;
+            st.max_force = std::max(st.max_force, f);
+            if (overlap > 0) {
+                ++no;
+                st.mean_overlap += overlap;
+                st.max_overlap = std::max(st.max_overlap, overlap);
+            }
+        };
+        for (const PairContact& c : pp_)
+            if (c.touching && !c.bonded) add(c.fn, shear_force_of(c), c.overlap);
+        for (const Bond& b : bonds_) add(b.fn, b.fs, b.overlap);
+        for (const WallPair& c : pw_)
+            if (c.touching) add(c.fn, shear_force_of(c), c.overlap);
+        if (st.contacts > 0) st.mean_force /= static_cast<real>(st.contacts);
+        if (no > 0) st.mean_overlap /= static_cast<real>(no);
+        return st;
+    }
+
+    /// PFC's unbalanced-force ratio of the last pass: the mean over bodies of |F_b| (the
+    /// net force, contacts + gravity, before damping) over the mean contact force
+    /// magnitude (contact_statistics().mean_force). 0 at equilibrium; 0 for an empty
+    /// domain, +inf when bodies carry a net force but no contact has any.
+    [[nodiscard]] real unbalanced_force_ratio() const noexcept {
+        if (bodies_.size() == 0) return 0;
+        real fu = 0;
+        for (std::size_t b = 0; b < bodies_.size(); ++b) fu += bodies_.force[b].norm();
+        fu /= static_cast<real>(bodies_.size());
+        const real fc = contact_statistics().mean_force;
+        if (fc > 0) return fu / fc;
+        return fu > 0 ? std::numeric_limits<real>::infinity() : 0;
+    }
+
+    // --- save / restore -----------------------------------------------------------------
+    /// Writes the whole state (parameters, bodies, pebbles, walls, contact lists with their
+    /// history, bonds, energy accounts, time and counters) to a binary file (state.hpp).
+    void save(const std::filesystem::path& path) const {
+        static_assert(std::is_trivially_copyable_v<law_params> && std::is_trivially_copyable_v<law_state> &&
+                          std::is_trivially_copyable_v<damping_params>,
+                      "dem::Domain::save needs trivially copyable law parameters, law state and damping parameters");
+        detail::StateWriter w(path);
+        w.value(state_version);
+        w.value(static_cast<std::uint64_t>(sizeof(law_params)));
+        w.value(static_cast<std::uint64_t>(sizeof(law_state)));
+        w.value(static_cast<std::uint64_t>(sizeof(damping_params)));
+        w.value(static_cast<std::uint64_t>(sizeof(PairContact)));
+        io(w, *this);
+        w.close();
+    }
+    /// Replaces this domain's whole state by the one in the file (same Law and Damping
+    /// types, same build); io_error naming the path when the file does not fit.
+    void restore(const std::filesystem::path& path) {
+        detail::StateReader r(path);
+        r.expect(state_version, "the format version");
+        r.expect(static_cast<std::uint64_t>(sizeof(law_params)), "sizeof(law params)");
+        r.expect(static_cast<std::uint64_t>(sizeof(law_state)), "sizeof(law state)");
+        r.expect(static_cast<std::uint64_t>(sizeof(damping_params)), "sizeof(damping params)");
+        r.expect(static_cast<std::uint64_t>(sizeof(PairContact)), "sizeof(pair contact)");
+        Domain tmp(*this);
+        io(r, tmp);
+        *this = std::move(tmp);
+    }
+
 private:
+    static constexpr std::uint32_t state_version = 2;
+
+    /// One list of the members, for writing (W = StateWriter, D = const Domain) and
+    /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
+    /// cell grid) are rebuilt by the next rebuild and are not part of the state.
+    template <class IO, class D>
+    static void io(IO& s, D& d) {
+        s.value(d.law_);
+        s.value(d.wall_law_);
+        s.value(d.damp_);
+        s.value(d.opt_);
+        s.vector(d.bodies_.x);
+        s.vector(d.bodies_.v);
+        s.vector(d.bodies_.omega);
+        s.vector(d.bodies_.theta);
+        s.vector(d.bodies_.radius);
+        s.vector(d.bodies_.mass);
+        s.vector(d.bodies_.inertia);
+        s.vector(d.bodies_.force);
+        s.vector(d.bodies_.torque);
+        s.vector(d.bodies_.first_pebble);
+        s.vector(d.bodies_.pebble_count);
+        s.vector(d.pebbles_.x);
+        s.vector(d.pebbles_.offset);
+        s.vector(d.pebbles_.radius);
+        s.vector(d.pebbles_.body);
+        s.vector(d.walls_.now);
+        s.vector(d.walls_.last);
+        s.vector(d.walls_.at_build);
+        s.vector(d.walls_.stiffness);
+        std::uint64_t nw = d.walls_.contacts.size();
+        s.value(nw);
+        if constexpr (!std::is_const_v<D>) d.walls_.contacts.resize(static_cast<std::size_t>(nw));
+        for (auto& c : d.walls_.contacts) s.vector(c);
+        s.vector(d.x_last_);
+        s.vector(d.th_last_);
+        s.vector(d.stiff_);
+        s.vector(d.acc_);
+        s.vector(d.v_pass_);
+        s.vector(d.alpha_);
+        s.vector(d.w_pass_);
+        s.vector(d.p_at_build_);
+        s.vector(d.pp_);
+        s.vector(d.pw_);
+        s.vector(d.bonds_);
+        s.value(d.energy_);
+        s.value(d.broken_tension_);
+        s.value(d.broken_shear_);
+        s.value(d.dirty_);
+        s.value(d.stiff_pass_);
+        s.value(d.skin_);
+        s.value(d.time_);
+        s.value(d.last_dt_);
+        s.value(d.steps_);
+        s.value(d.passes_);
+        s.value(d.builds_);
+    }
+
+
+    static constexpr index_t no_pair = std::numeric_limits<index_t>::max();
+    static constexpr bool has_shear_state = requires(law_state s) {
+        { s.shear } -> std::convertible_to<real>;
+    };
+    /// A law whose state carries its shear force as `shear` (and reports it as
+    /// ContactForce::shear) needs no stored copy of it: the slot is empty then.
+    struct NoSlot {};
+    using shear_slot = std::conditional_t<has_shear_state, NoSlot, real>;
+
     struct PairContact {
         index_t i = 0, j = 0;  ///< pebbles, i < j
         law_state s{};
         real overlap = 0;
+        real fn = 0;           ///< F^[C] . n of the last pass (0 when not touching)
+        [[no_unique_address]] shear_slot fs{};  ///< F^[C] . perp(n), for laws without state.shear
         bool touching = false;
+        bool bonded = false;   ///< an intact bond holds this pair: the bond pass evaluates it
     };
     struct WallPair {
         index_t pebble = 0, wall = 0;
         law_state s{};
         real overlap = 0;
+        real fn = 0;
+        [[no_unique_address]] shear_slot fs{};
         bool touching = false;
         signed char side = 0;  ///< side of the wall's line the pebble centre was on at the last pass (0: unknown)
+    };
+    struct Bond {
+        index_t i = 0, j = 0;     ///< pebbles, i < j
+        index_t pair = no_pair;   ///< its entry in pp_, or no_pair when not a candidate
+        real kn = 0, ks = 0;      ///< resolved stiffnesses (N/m)
+        real normal_strength = 0, shear_strength = 0;
+        real fn = 0, fs = 0;      ///< forces of the last pass
+        real overlap = 0;         ///< of the last pass (< 0: gap)
+    };
+    static constexpr bool has_damping_param = requires(const law_params& p) {
+        { p.damping } -> std::convertible_to<real>;
+    };
+    static constexpr bool has_energy = requires(const law_params& p, const law_state& s) {
+        { Law::energy(p, s, real(0)) } -> std::convertible_to<real>;
     };
 
     static void check_point(const char* field, const Vec2& x) {
@@ -408,7 +784,7 @@ private:
             if (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) == key)
                 new_pp_.push_back(pp_[o]);
             else
-                new_pp_.push_back(PairContact{c.i, c.j, law_state{}, 0, false});
+                new_pp_.push_back(PairContact{c.i, c.j, law_state{}, 0, 0, shear_slot{}, false, false});
         }
         pp_.swap(new_pp_);
         new_pw_.clear();
@@ -419,13 +795,38 @@ private:
             if (o < pw_.size() && pair_key(pw_[o].pebble, pw_[o].wall) == key)
                 new_pw_.push_back(pw_[o]);
             else
-                new_pw_.push_back(WallPair{c.pebble, c.wall, law_state{}, 0, false, 0});
+                new_pw_.push_back(WallPair{c.pebble, c.wall, law_state{}, 0, 0, shear_slot{}, false, 0});
         }
         pw_.swap(new_pw_);
         p_at_build_ = pebbles_.x;
         walls_.at_build = walls_.now;
         dirty_ = false;
         ++builds_;
+        map_bonds();
+    }
+
+    /// Index of pair (i, j), i < j, in pp_ (sorted by key), or no_pair.
+    [[nodiscard]] index_t find_pair(index_t i, index_t j) const noexcept {
+        const std::uint64_t key = pair_key(i, j);
+        const auto it = std::lower_bound(pp_.begin(), pp_.end(), key,
+                                         [](const PairContact& c, std::uint64_t k) { return pair_key(c.i, c.j) < k; });
+        if (it == pp_.end() || pair_key(it->i, it->j) != key) return no_pair;
+        return static_cast<index_t>(it - pp_.begin());
+    }
+
+    /// After a rebuild: every intact bond finds its candidate pair, which the pair pass skips.
+    void map_bonds() noexcept {
+        for (PairContact& c : pp_) c.bonded = false;
+        for (Bond& b : bonds_) {
+            b.pair = find_pair(b.i, b.j);
+            if (b.pair == no_pair) continue;
+            PairContact& c = pp_[b.pair];
+            c.bonded = true;
+            c.s = law_state{};
+            c.touching = false;
+            c.overlap = c.fn = 0;
+            set_shear_force(c, 0);
+        }
     }
 
     /// The one place a contact force acts on a body: the body at `b` receives `sign` F^[C]
@@ -444,42 +845,276 @@ private:
         return v_pass_[b] + cross(w_pass_[b], arm);
     }
 
+    [[nodiscard]] Bond make_bond(index_t i, index_t j, const BondParams& p) const {
+        require_positive("BondParams.normal_strength", p.normal_strength);
+        require_positive("BondParams.shear_strength", p.shear_strength);
+        require_non_negative("BondParams.kn", p.kn);
+        require_non_negative("BondParams.ks", p.ks);
+        ContactKinematics k0;
+        k0.overlap = 0;
+        k0.radius = pebbles_.radius[i] * pebbles_.radius[j] / (pebbles_.radius[i] + pebbles_.radius[j]);
+        Bond b;
+        b.i = i;
+        b.j = j;
+        b.kn = p.kn > 0 ? p.kn : static_cast<real>(Law::normal_stiffness(law_, k0));
+        b.ks = p.ks > 0 ? p.ks : shear_stiffness_of<Law>(law_, k0);
+        if (!(b.kn > 0)) fail_input("BondParams.kn", p.kn, "must be > 0: the contact law has no stiffness at zero overlap");
+        if (!(b.ks > 0)) fail_input("BondParams.ks", p.ks, "must be > 0: the contact law has no shear stiffness at zero overlap");
+        b.normal_strength = p.normal_strength;
+        b.shear_strength = p.shear_strength;
+        const real dist = (pebbles_.x[j] - pebbles_.x[i]).norm();
+        b.overlap = pebbles_.radius[i] + pebbles_.radius[j] - dist;
+        if (!dirty_) {  // a touching pair hands its shear force to the bond
+            const index_t k = find_pair(i, j);
+            if (k != no_pair && pp_[k].touching) b.fs = shear_force_of(pp_[k]);
+        }
+        return b;
+    }
+
+    /// Kinematics of pebble pair (i, j) at the current positions; arms from the bodies' centres.
+    [[nodiscard]] ContactKinematics pair_kinematics(index_t i, index_t j, const Vec2& n, real overlap, Vec2& ai,
+                                                    Vec2& aj) const noexcept {
+        const real ri = pebbles_.radius[i], rj = pebbles_.radius[j];
+        const Vec2 xc = pebbles_.x[i] + (ri - 0.5 * overlap) * n;  // middle of the overlap
+        const index_t bi = pebbles_.body[i], bj = pebbles_.body[j];
+        ai = xc - bodies_.x[bi];
+        aj = xc - bodies_.x[bj];
+        ContactKinematics k;
+        k.overlap = overlap;
+        k.normal = n;
+        k.velocity = point_velocity(bj, aj) - point_velocity(bi, ai);
+        k.displacement = point_displacement(bj, aj) - point_displacement(bi, ai);
+        const real mi = bodies_.mass[bi], mj = bodies_.mass[bj];
+        k.mass = mi * mj / (mi + mj);
+        k.radius = ri * rj / (ri + rj);
+        k.dt = last_dt_;
+        return k;
+    }
+
+    // --- contact timing (DomainOptions::correct_contact_timing) ----------------------
+    // The force of a pass acts over the window [t - dt/2, t + dt/2]. A contact that
+    // starts tau before its first pass (tau = overlap / closing speed <= dt) should see
+    // the force's jump J (the law at zero overlap: a dashpot's c v, zero for a purely
+    // elastic law) for tau + dt/2, not dt: the first pass adds (tau/dt - 1/2) J. A
+    // contact found open at a pass, gap / opening speed = s <= dt after it ended, had J
+    // over the previous window until dt/2 - s after its end: this pass adds
+    // (1/2 - s/dt) J. Elastic parts are continuous and need no correction.
+    [[nodiscard]] bool timing_on() const noexcept { return opt_.correct_contact_timing && last_dt_ > 0; }
+    /// The law's force at zero overlap (the part that jumps) for kinematics k and state s.
+    [[nodiscard]] static Vec2 jump_force(const law_params& p, const law_state& s, ContactKinematics k) noexcept {
+        k.overlap = std::numeric_limits<real>::min();
+        k.displacement = Vec2::Zero();
+        law_state s0 = s;
+        return Law::force(p, s0, k).force;
+    }
+    /// (tau/dt - 1/2) for a contact's first pass; 0 when it cannot be a new contact
+    /// (not closing, or deeper than one step of approach).
+    [[nodiscard]] real onset_fraction(real overlap, const ContactKinematics& k) const noexcept {
+        const real closing = -k.velocity.dot(k.normal);
+        if (!(closing > 0) || overlap > closing * last_dt_) return 0;
+        return overlap / (closing * last_dt_) - 0.5;
+    }
+    /// (1/2 - s/dt) for a contact found open by gap >= 0 at opening speed `opening`; 0
+    /// when it opened more than one step ago.
+    [[nodiscard]] real release_fraction(real gap, real opening) const noexcept {
+        if (!(opening > 0) || !(gap >= 0) || gap > opening * last_dt_) return 0;
+        return 0.5 - gap / (opening * last_dt_);
+    }
+    /// Release correction of a pebble pair found apart at centre distance dist.
+    void pair_release(PairContact& c, const Vec2& d, real dist) noexcept {
+        const Vec2 n = d / dist;
+        const real gap = dist - pebbles_.radius[c.i] - pebbles_.radius[c.j];
+        Vec2 ai, aj;
+        const ContactKinematics k = pair_kinematics(c.i, c.j, n, -gap, ai, aj);
+        const real f = release_fraction(gap, k.velocity.dot(n));
+        if (f == 0) return;
+        const Vec2 j = f * jump_force(law_, c.s, k);
+        apply(pebbles_.body[c.i], ai, j, -1);
+        apply(pebbles_.body[c.j], aj, j, +1);
+    }
+
+    /// Friction (slip) and dashpot dissipation of one law evaluation; shear_old is the
+    /// state's shear force before it.
+    void account(const law_params& p, real shear_old, const ContactKinematics& k, const ContactForce& cf) noexcept {
+        if constexpr (has_shear_state) {
+            // the work the bodies do on the shear spring (trapezoid) minus the change of its
+            // elastic energy; identically 0 on a step without slip
+            if (cf.sliding) {
+                const real ks = shear_stiffness_of<Law>(p, k);
+                if (ks > 0) {
+                    const real fs = cf.shear;
+                    energy_.friction += -0.5 * (shear_old + fs) * k.displacement.dot(perp(k.normal)) +
+                                        (shear_old * shear_old - fs * fs) / (2 * ks);
+                }
+            }
+        } else {
+            (void)shear_old;
+        }
+        if constexpr (has_damping_param) {
+            if (p.damping > 0) {
+                const real vn = k.velocity.dot(k.normal);
+                energy_.dashpot += 2 * p.damping * std::sqrt(Law::normal_stiffness(p, k) * k.mass) * vn * vn * k.dt;
+            }
+        }
+    }
+
+    /// The shear force of the last pass of a pair or wall contact.
+    template <class C>
+    [[nodiscard]] static real shear_force_of(const C& c) noexcept {
+        if constexpr (has_shear_state)
+            return static_cast<real>(c.s.shear);
+        else
+            return c.fs;
+    }
+    template <class C>
+    static void set_shear_force(C& c, real fs) noexcept {
+        if constexpr (has_shear_state)
+            (void)fs;  // state.shear holds it
+        else
+            c.fs = fs;
+    }
+
+    [[nodiscard]] static real shear_of(const law_state& s) noexcept {
+        if constexpr (has_shear_state)
+            return static_cast<real>(s.shear);
+        else
+            return 0;
+    }
+
     void pair_contacts() noexcept {
         for (PairContact& c : pp_) {
+            if (c.bonded) continue;
             const Vec2 d = pebbles_.x[c.j] - pebbles_.x[c.i];
             const real ri = pebbles_.radius[c.i], rj = pebbles_.radius[c.j];
             const real reach = ri + rj;
             const real d2 = d.squaredNorm();
             if (d2 >= reach * reach || d2 <= 0) {
+                if (c.touching && d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2));
                 c.s = law_state{};
                 c.touching = false;
                 c.overlap = 0;
+                c.fn = 0;
+                set_shear_force(c, 0);
                 continue;
             }
             const real dist = std::sqrt(d2);
             const Vec2 n = d / dist;
             const real overlap = reach - dist;
-            const Vec2 xc = pebbles_.x[c.i] + (ri - 0.5 * overlap) * n;  // middle of the overlap
             const index_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
-            const Vec2 ai = xc - bodies_.x[bi], aj = xc - bodies_.x[bj];
-            ContactKinematics k;
-            k.overlap = overlap;
-            k.normal = n;
-            k.velocity = point_velocity(bj, aj) - point_velocity(bi, ai);
-            k.displacement = point_displacement(bj, aj) - point_displacement(bi, ai);
-            const real mi = bodies_.mass[bi], mj = bodies_.mass[bj];
-            k.mass = mi * mj / (mi + mj);
-            k.radius = ri * rj / (ri + rj);
-            k.dt = last_dt_;
+            Vec2 ai, aj;
+            const ContactKinematics k = pair_kinematics(c.i, c.j, n, overlap, ai, aj);
+            const real shear_old = shear_of(c.s);
             const ContactForce cf = Law::force(law_, c.s, k);
-            apply(bi, ai, cf.force, -1);
-            apply(bj, aj, cf.force, +1);
-            const real kn = Law::normal_stiffness(law_, k), ks = shear_stiffness_of<Law>(law_, k);
-            stiff_[bi].add(kn, ks, n, ai, 2);
-            stiff_[bj].add(kn, ks, n, aj, 2);
+            if (opt_.energy_accounts) account(law_, shear_old, k, cf);
+            Vec2 f = cf.force;
+            if (!c.touching && timing_on()) {
+                const real frac = onset_fraction(overlap, k);
+                if (frac != 0) f += frac * jump_force(law_, law_state{}, k);
+            }
+            apply(bi, ai, f, -1);
+            apply(bj, aj, f, +1);
+            if (stiff_pass_) {
+                const real kn = Law::normal_stiffness(law_, k), ks = shear_stiffness_of<Law>(law_, k);
+                stiff_[bi].add(kn, ks, n, ai, 2);
+                stiff_[bj].add(kn, ks, n, aj, 2);
+            }
             c.touching = true;
             c.overlap = overlap;
+            c.fn = cf.normal;
+            set_shear_force(c, cf.shear);
         }
+    }
+
+    /// Strain energy of a bond at overlap (J): the law's normal energy in compression,
+    /// kn overlap^2 / 2 in tension, fs^2 / (2 ks) in shear.
+    [[nodiscard]] real bond_energy(const Bond& b, real overlap, real fs) const noexcept {
+        real e = b.ks > 0 ? 0.5 * fs * fs / b.ks : 0;
+        if (overlap > 0) {
+            if constexpr (has_energy) e += Law::energy(law_, law_state{}, overlap);
+        } else {
+            e += 0.5 * b.kn * overlap * overlap;
+        }
+        return e;
+    }
+
+    /// The bonded pairs, at any gap: the law's normal force in compression (shear
+    /// ignored), kn overlap in tension, an incremental shear spring ks without a
+    /// Coulomb limit. A bond whose tension exceeds its normal strength or whose |shear|
+    /// exceeds its shear strength breaks: this evaluation is then the law's, from the
+    /// bond's shear force, and the pair stays an ordinary contact.
+    void bond_pass() {
+        bool any_broken = false;
+        for (Bond& b : bonds_) {
+            const Vec2 d = pebbles_.x[b.j] - pebbles_.x[b.i];
+            const real dist = d.norm();
+            if (!(dist > 0)) continue;  // coincident centres: normal undefined
+            const Vec2 n = d / dist;
+            const real overlap = pebbles_.radius[b.i] + pebbles_.radius[b.j] - dist;
+            const index_t bi = pebbles_.body[b.i], bj = pebbles_.body[b.j];
+            Vec2 ai, aj;
+            const ContactKinematics k = pair_kinematics(b.i, b.j, n, overlap, ai, aj);
+            real fn = 0;
+            if (overlap > 0) {
+                law_state scratch{};
+                ContactKinematics kn0 = k;
+                kn0.displacement = Vec2::Zero();
+                fn = Law::force(law_, scratch, kn0).normal;
+            } else {
+                fn = b.kn * overlap;
+            }
+            const Vec2 t = perp(n);
+            const real fs = b.fs - b.ks * k.displacement.dot(t);
+            if (!(-fn > b.normal_strength) && !(std::abs(fs) > b.shear_strength)) {
+                const Vec2 f = fn * n + fs * t;
+                apply(bi, ai, f, -1);
+                apply(bj, aj, f, +1);
+                if (stiff_pass_) {
+                    stiff_[bi].add(b.kn, b.ks, n, ai, 2);
+                    stiff_[bj].add(b.kn, b.ks, n, aj, 2);
+                }
+                b.fn = fn;
+                b.fs = fs;
+                b.overlap = overlap;
+                continue;
+            }
+            // broken: the law's evaluation, continuing from the bond's shear force
+            any_broken = true;
+            if (-fn > b.normal_strength)
+                ++broken_tension_;
+            else
+                ++broken_shear_;
+            const real e_bond = bond_energy(b, overlap, fs);
+            real e_after = 0;
+            law_state s{};
+            if constexpr (has_shear_state) s.shear = b.fs;
+            ContactForce cf{};
+            if (overlap > 0) {
+                cf = Law::force(law_, s, k);
+                apply(bi, ai, cf.force, -1);
+                apply(bj, aj, cf.force, +1);
+                if (stiff_pass_) {
+                    stiff_[bi].add(Law::normal_stiffness(law_, k), shear_stiffness_of<Law>(law_, k), n, ai, 2);
+                    stiff_[bj].add(Law::normal_stiffness(law_, k), shear_stiffness_of<Law>(law_, k), n, aj, 2);
+                }
+                if constexpr (has_energy) e_after = Law::energy(law_, s, overlap);
+            } else {
+                s = law_state{};
+            }
+            if (opt_.energy_accounts) energy_.bond_breakage += std::max(real(0), e_bond - e_after);
+            if (b.pair != no_pair) {
+                PairContact& c = pp_[b.pair];
+                c.bonded = false;
+                c.s = s;
+                c.touching = overlap > 0;
+                c.overlap = overlap > 0 ? overlap : 0;
+                c.fn = cf.normal;
+                set_shear_force(c, cf.shear);
+            }
+            b.i = b.j = no_pair;  // removed below
+        }
+        if (any_broken)
+            bonds_.erase(std::remove_if(bonds_.begin(), bonds_.end(), [](const Bond& b) { return b.i == no_pair; }),
+                         bonds_.end());
     }
 
     void wall_contacts_pass() {
@@ -502,9 +1137,12 @@ private:
                 const WallHit& h = hits_[k - k0];
                 check_tunnelling(c, h, xp);
                 if (!h.geometry.touching || !h.keep) {
+                    if (c.touching && !h.geometry.touching && timing_on()) wall_release(c, h, xp, r);
                     c.s = law_state{};
                     c.touching = false;
                     c.overlap = 0;
+                    c.fn = 0;
+                    set_shear_force(c, 0);
                     continue;
                 }
                 const WallKinematics& wk = walls_.now[c.wall];
@@ -519,17 +1157,56 @@ private:
                 ck.mass = bodies_.mass[b];
                 ck.radius = r;
                 ck.dt = last_dt_;
+                const real shear_old = shear_of(c.s);
+                const real fn_old = c.fn, fs_old = shear_force_of(c);  // last pass's F^[C] parts
                 const ContactForce cf = Law::force(wall_law_, c.s, ck);
-                apply(b, arm, cf.force, -1);
-                walls_.contacts[c.wall].push_back({h.geometry.point, cf.force});
+                if (opt_.energy_accounts) {
+                    account(wall_law_, shear_old, ck, cf);
+                    // work of the wall on the disc over the wall's displacement since the last pass (trapezoid)
+                    const Vec2 dw = (1 - xi) * (wk.a - wl.a) + xi * (wk.b - wl.b);
+                    const Vec2 f_old = fn_old * ck.normal + fs_old * perp(ck.normal);
+                    energy_.wall_work -= 0.5 * (f_old + cf.force).dot(dw);
+                }
+                Vec2 f = cf.force;
+                if (!c.touching && timing_on()) {
+                    const real frac = onset_fraction(ck.overlap, ck);
+                    if (frac != 0) f += frac * jump_force(wall_law_, law_state{}, ck);
+                }
+                apply(b, arm, f, -1);
+                walls_.contacts[c.wall].push_back({h.geometry.point, f});
                 const real kn = Law::normal_stiffness(wall_law_, ck);
                 walls_.stiffness[c.wall] += kn;
-                stiff_[b].add(kn, shear_stiffness_of<Law>(wall_law_, ck), ck.normal, arm, 1);
+                if (stiff_pass_) stiff_[b].add(kn, shear_stiffness_of<Law>(wall_law_, ck), ck.normal, arm, 1);
                 c.touching = true;
                 c.overlap = ck.overlap;
+                c.fn = cf.normal;
+                set_shear_force(c, cf.shear);
             }
             k0 = k1;
         }
+    }
+
+    /// Release correction of a pebble found apart from a wall it touched at the last pass
+    /// (not a hand-over along a chain of walls: the geometry must say apart).
+    void wall_release(WallPair& c, const WallHit& h, const Vec2& xp, real r) {
+        const Vec2 d = h.geometry.point - xp;
+        const real dist = d.norm();
+        if (!(dist > 0)) return;
+        const index_t b = pebbles_.body[c.pebble];
+        const WallKinematics& wk = walls_.now[c.wall];
+        const real xi = h.geometry.xi;
+        const Vec2 arm = h.geometry.point - bodies_.x[b];
+        ContactKinematics k;
+        k.normal = d / dist;
+        k.velocity = ((1 - xi) * wk.va + xi * wk.vb) - point_velocity(b, arm);
+        k.mass = bodies_.mass[b];
+        k.radius = r;
+        k.dt = last_dt_;
+        const real f = release_fraction(dist - r, k.velocity.dot(k.normal));
+        if (f == 0) return;
+        const Vec2 j = f * jump_force(wall_law_, c.s, k);
+        apply(b, arm, j, -1);
+        walls_.contacts[c.wall].push_back({h.geometry.point, j});
     }
 
     /// A pebble centre that changed sides of a wall's face since the last pass went
@@ -591,8 +1268,12 @@ private:
     std::vector<PairCandidate> cand_pp_;
     std::vector<WallCandidate> cand_pw_;
     std::vector<WallHit> hits_;
+    std::vector<Bond> bonds_;
+    EnergyAccounts energy_;
+    std::size_t broken_tension_ = 0, broken_shear_ = 0;
     CellGrid grid_;
     bool dirty_ = true;
+    bool stiff_pass_ = true;  ///< the last pass refreshed the stiffness sums (stiff_)
     real skin_ = 0;
     real time_ = 0;
     real last_dt_ = 0;

@@ -90,8 +90,16 @@ public:
                             pairs.push_back({static_cast<index_t>(i), j});
                     }
                 }
-            std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end(),
-                      [](const PairCandidate& a, const PairCandidate& b) { return a.j < b.j; });
+            // sort i's few candidates by j: insertion sort (a handful per pebble)
+            for (std::size_t q = first + 1; q < pairs.size(); ++q) {
+                const PairCandidate key = pairs[q];
+                std::size_t r = q;
+                while (r > first && pairs[r - 1].j > key.j) {
+                    pairs[r] = pairs[r - 1];
+                    --r;
+                }
+                pairs[r] = key;
+            }
         }
 
         // pebble-wall pairs: the cells under each wall's bounding box, grown by r_max + skin

@@ -1,0 +1,299 @@
+// DEM throughput against LAMMPS: the dense2d scene of ../shared/peers/README.md (a
+// settled packing of discs in a box, the peers' viscous hooke law with shear history
+// and Coulomb cap, walls x = 0, x = W, y = 0, gravity, skin 1 mm, dt = 1.3356556e-5 s),
+// run for the same number of steps in dfcouple (dem::Domain<dem::ViscousHooke>) and in
+// LAMMPS (lmp -in ../shared/peers/lammps/in.dense2d) in the same invocation, timing the
+// stepping loop alone in both (LAMMPS's "Loop time of T"). Cases dense2d_<N>, N = 10 000
+// and 40 000 (and 160 000 with DFCOUPLE_DENSE_160K=1). Per run one JSON line with the
+// standard fields plus peak memory (ru_maxrss; for LAMMPS the child's) and marginal bytes per disc
+// between sizes (and, ours only, the resident set at the end of the run), contacts
+// per disc 2 N_c / N (disc-disc contacts with overlap > 0) and the end state (centre-of-
+// mass height, kinetic and rotational energy); then a ratio line per N, an agreement
+// line per N (contacts per disc within 3 %, centre-of-mass height within 0.1 %), and
+// last {"ratio_vs_lammps_40k": R}.
+//
+// Environment: DFCOUPLE_DENSE_STEPS (default 5000), DFCOUPLE_DENSE_160K=1,
+// DFCOUPLE_PEERS (the peers' directory; default ../shared/peers from the repository
+// root, or /work/shared/peers), DFCOUPLE_LAMMPS (the binary, default lmp),
+// DFCOUPLE_DENSE_N (a comma-free single N to run alone, e.g. for profiling),
+// DFCOUPLE_DENSE_NO_LAMMPS=1 (our side only), DFCOUPLE_DENSE_REPEAT (default 1: runs of
+// each code per N, the fastest loop reported; the end state is the same in every run).
+// The Domain has no OpenMP loops yet, so only the single-thread run is made.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "bench.hpp"
+#include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/lammps_data.hpp"
+#include "dfcouple/dem/viscous_hooke.hpp"
+
+using namespace dfcouple;
+namespace bench = dfcouple::bench;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* bench_name = "dem_dense";
+constexpr double rho = 2650, g = 9.81, dt = 1.3356556e-5, skin = 1e-3;
+constexpr dem::ViscousHooke::params law{4.2e6, 2.1e6, 5973.74, 0.75};
+
+struct EndState {
+    double loop_s = 0, wall_s = 0;
+    double contacts_per_disc = 0, ycm = 0, ke = 0, erot = 0;
+    double peak_bytes = 0;
+    double rss_end_bytes = 0;  ///< resident set at the end of the run, the domain alive (ours only)
+    long builds = 0;
+};
+
+double peak_bytes(int who) {
+    rusage u{};
+    getrusage(who, &u);
+    return 1024.0 * static_cast<double>(u.ru_maxrss);
+}
+
+/// The resident set size now (/proc/self/statm), NaN where there is none.
+double rss_bytes() {
+    double pages = std::numeric_limits<double>::quiet_NaN();
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+        double size = 0;
+        if (std::fscanf(f, "%lf %lf", &size, &pages) != 2) pages = std::numeric_limits<double>::quiet_NaN();
+        std::fclose(f);
+    }
+    return pages * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+std::string env_or(const char* name, const std::string& def) {
+    const char* s = std::getenv(name);
+    return s && *s ? std::string(s) : def;
+}
+
+fs::path peers_dir() {
+    if (const char* s = std::getenv("DFCOUPLE_PEERS"); s && *s) return s;
+    for (const char* p : {"../shared/peers", "/work/shared/peers"})
+        if (fs::exists(fs::path(p) / "lammps" / "in.dense2d")) return fs::absolute(p);
+    throw io_error("dfcouple: bench_dem_dense: the peers' directory (../shared/peers) was not found; set DFCOUPLE_PEERS");
+}
+
+EndState run_dfcouple(const fs::path& data, long steps) {
+    bench::Timer wall;
+    EndState r;
+    dem::DomainOptions opt;
+    opt.gravity = Vec2(0, -g);
+    opt.skin = skin;
+    opt.energy_accounts = false;          // LAMMPS keeps no such books
+    opt.correct_contact_timing = false;   // LAMMPS's plain sampled contacts: the same scheme
+    dem::Domain<dem::ViscousHooke> d(law, opt);
+    {
+        const dem::LammpsData in = dem::read_lammps_data(data);
+        const double w = in.hi.x(), top = 4 * in.hi.y() + 1;
+        d.add_wall(Vec2(0, -0.1), Vec2(0, top));  // x = 0
+        d.add_wall(Vec2(w, -0.1), Vec2(w, top));  // x = W
+        d.add_wall(Vec2(-0.1, 0), Vec2(w + 0.1, 0));  // floor
+        for (const dem::LammpsDisc& a : in.discs) d.add_disc(a.x, a.radius, rho, a.v, a.omega);
+    }
+    d.compute_forces();  // the first build outside the loop, as LAMMPS's setup
+    bench::Timer t;
+    d.integrate(dt);
+    for (long s = 1; s < steps; ++s) d.step(dt);
+    r.loop_s = t.seconds();
+    d.compute_forces();  // the end state's contacts
+    const std::size_t n = d.body_count();
+    r.contacts_per_disc = 2.0 * static_cast<double>(d.contact_count()) / static_cast<double>(n);
+    double m = 0, my = 0;
+    for (std::size_t b = 0; b < n; ++b) {
+        m += d.mass(b);
+        my += d.mass(b) * d.position(b).y();
+    }
+    r.ycm = my / m;
+    r.ke = d.translational_kinetic_energy();
+    r.erot = d.rotational_kinetic_energy();
+    r.builds = static_cast<long>(d.neighbour_builds());
+    r.peak_bytes = peak_bytes(RUSAGE_SELF);
+    r.rss_end_bytes = rss_bytes();
+    r.wall_s = wall.seconds();
+    return r;
+}
+
+std::optional<EndState> run_lammps(const fs::path& peers, const fs::path& data, long steps) {
+    const std::string lmp = env_or("DFCOUPLE_LAMMPS", "lmp");
+    const std::string cmd = fmt::format("{} -log none -in '{}' -var data '{}' -var nsteps {} 2>&1", lmp,
+                                        (peers / "lammps" / "in.dense2d").string(), data.string(), steps);
+    bench::Timer wall;
+    std::FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return std::nullopt;
+    std::string out;
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = pclose(p);
+    EndState r;
+    r.wall_s = wall.seconds();
+    if (rc != 0) {
+        bench::note("bench_dem_dense: '{}' failed (status {}); its output:\n{}\n", cmd, rc, out);
+        return std::nullopt;
+    }
+    // the thermo line of the last step follows the "Step Atoms KinEng c_erot v_ycm v_zc CPU" header
+    std::istringstream in(out);
+    std::string line;
+    bool in_thermo = false, have_end = false, have_loop = false;
+    while (std::getline(in, line)) {
+        if (line.rfind("Step ", 0) == 0 || line.find(" Step ") != std::string::npos) {
+            in_thermo = true;
+            continue;
+        }
+        if (line.rfind("Loop time of", 0) == 0) {
+            in_thermo = false;
+            double t = 0;
+            long s = 0;
+            if (std::sscanf(line.c_str(), "Loop time of %lf on %*d procs for %ld steps", &t, &s) == 2 && s == steps) {
+                r.loop_s = t;
+                have_loop = true;
+            }
+            continue;
+        }
+        if (in_thermo) {
+            long step = 0, atoms = 0;
+            double ke = 0, erot = 0, ycm = 0, zc = 0, cpu = 0;
+            if (std::sscanf(line.c_str(), "%ld %ld %lf %lf %lf %lf %lf", &step, &atoms, &ke, &erot, &ycm, &zc, &cpu) ==
+                    7 &&
+                step == steps) {
+                r.ke = ke;
+                r.erot = erot;
+                r.ycm = ycm;
+                r.contacts_per_disc = zc;
+                have_end = true;
+            }
+        }
+    }
+    if (!have_loop || !have_end) {
+        bench::note("bench_dem_dense: could not parse LAMMPS's output of '{}':\n{}\n", cmd, out);
+        return std::nullopt;
+    }
+    r.peak_bytes = peak_bytes(RUSAGE_CHILDREN);
+    return r;
+}
+
+bench::Record make_record(const char* code, long n, long steps, const EndState& e) {
+    return bench::Record{.bench = bench_name,
+                         .code = code,
+                         .case_name = fmt::format("dense2d_{}", n),
+                         .n = n,
+                         .steps = steps,
+                         .threads = 1,
+                         .loop_s = e.loop_s,
+                         .wall_s = e.wall_s};
+}
+
+void print_run(const bench::Record& rec, const EndState& e, std::optional<double> marginal,
+               std::optional<double> marginal_end = std::nullopt) {
+    bench::record(rec)
+        .add("ns_per_particle_step", 1e9 / rec.rate())
+        .add("peak_rss_bytes", e.peak_bytes)
+        .add("marginal_bytes_per_disc", marginal)
+        .add("rss_end_bytes", e.rss_end_bytes > 0 ? std::optional<double>(e.rss_end_bytes) : std::nullopt)
+        .add("marginal_end_bytes_per_disc", marginal_end)
+        .add("contacts_per_disc", e.contacts_per_disc)
+        .add("ycm", e.ycm)
+        .add("ke", e.ke)
+        .add("erot", e.erot)
+        .add("load1", bench::load_average())
+        .print();
+}
+
+}  // namespace
+
+int main() try {
+    const fs::path peers = peers_dir();
+    const long steps = std::stol(env_or("DFCOUPLE_DENSE_STEPS", "5000"));
+    std::vector<long> sizes{10000, 40000};
+    if (env_or("DFCOUPLE_DENSE_160K", "0") == "1") sizes.push_back(160000);
+    if (const char* s = std::getenv("DFCOUPLE_DENSE_N"); s && *s) sizes = {std::stol(s)};
+    const bool with_lammps = env_or("DFCOUPLE_DENSE_NO_LAMMPS", "0") != "1";
+    const int repeats = std::max(1, std::stoi(env_or("DFCOUPLE_DENSE_REPEAT", "1")));
+    if (bench::env_threads() > 1)
+        bench::note("bench_dem_dense: OMP_NUM_THREADS = {}, but dem::Domain has no OpenMP loops yet: single-thread "
+                    "runs only\n",
+                    bench::env_threads());
+
+    std::optional<double> ratio40;
+    bool all_agree = true;
+    std::optional<std::pair<long, double>> prev_ours, prev_peer;  // (n, peak bytes) of the previous size
+    double prev_rss_end = 0;
+    for (const long n : sizes) {
+        const fs::path data = peers / "data" / fmt::format("dense_{}.data", n);
+        if (!fs::exists(data)) {
+            bench::note("bench_dem_dense: {} not found, skipped\n", data.string());
+            continue;
+        }
+        bench::note("bench_dem_dense: N = {}, {} steps: dfcouple ...\n", n, steps);
+        EndState ours = run_dfcouple(data, steps);
+        for (int k = 1; k < repeats; ++k) ours.loop_s = std::min(ours.loop_s, run_dfcouple(data, steps).loop_s);
+        std::optional<double> m_ours, m_ours_end;
+        if (prev_ours) {
+            m_ours = (ours.peak_bytes - prev_ours->second) / static_cast<double>(n - prev_ours->first);
+            m_ours_end = (ours.rss_end_bytes - prev_rss_end) / static_cast<double>(n - prev_ours->first);
+        }
+        prev_ours = std::pair{n, ours.peak_bytes};
+        prev_rss_end = ours.rss_end_bytes;
+        const bench::Record ro = make_record("dfcouple", n, steps, ours);
+        print_run(ro, ours, m_ours, m_ours_end);
+        bench::note("  dfcouple: loop {:.3f} s, {:.1f} ns per particle-step, contacts/disc {:.4f}, y_cm {:.7f} m, "
+                    "KE {:.4g} J, {} neighbour builds\n",
+                    ours.loop_s, 1e9 / ro.rate(), ours.contacts_per_disc, ours.ycm, ours.ke, ours.builds);
+        if (!with_lammps) continue;
+        bench::note("bench_dem_dense: N = {}: LAMMPS ...\n", n);
+        auto peer = run_lammps(peers, data, steps);
+        if (!peer) {
+            all_agree = false;
+            continue;
+        }
+        for (int k = 1; k < repeats; ++k)
+            if (const auto again = run_lammps(peers, data, steps)) peer->loop_s = std::min(peer->loop_s, again->loop_s);
+        std::optional<double> m_peer;
+        if (prev_peer) m_peer = (peer->peak_bytes - prev_peer->second) / static_cast<double>(n - prev_peer->first);
+        prev_peer = std::pair{n, peer->peak_bytes};
+        const bench::Record rp = make_record("lammps", n, steps, *peer);
+        print_run(rp, *peer, m_peer);
+        bench::note("  LAMMPS:   loop {:.3f} s, {:.1f} ns per particle-step, contacts/disc {:.4f}, y_cm {:.7f} m, "
+                    "KE {:.4g} J\n",
+                    peer->loop_s, 1e9 / rp.rate(), peer->contacts_per_disc, peer->ycm, peer->ke);
+        bench::ratio_record(ro, rp).print();
+        const double dz = std::abs(ours.contacts_per_disc / peer->contacts_per_disc - 1);
+        const double dy = std::abs(ours.ycm / peer->ycm - 1);
+        const bool ok = dz <= 0.03 && dy <= 1e-3;
+        all_agree = all_agree && ok;
+        bench::JsonLine()
+            .add("bench", bench_name)
+            .add("code", "agreement")
+            .add("case", ro.case_name)
+            .add("n", n)
+            .add("contacts_per_disc_rel_diff", dz)
+            .add("ycm_rel_diff", dy)
+            .add("agree", ok)
+            .print();
+        bench::note("  end state: contacts/disc differ by {:.2f} % (limit 3 %), y_cm by {:.4f} % (limit 0.1 %): {}\n",
+                    100 * dz, 100 * dy, ok ? "agree" : "DISAGREE");
+        bench::note("  ratio (dfcouple / LAMMPS particle-steps/s): {:.2f}\n", ro.rate() / rp.rate());
+        if (n == 40000) ratio40 = ro.rate() / rp.rate();
+    }
+    bench::JsonLine().add("ratio_vs_lammps_40k", ratio40).print();
+    return all_agree ? 0 : 1;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_dem_dense: %s\n", e.what());
+    return 1;
+}

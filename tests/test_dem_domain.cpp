@@ -1,0 +1,590 @@
+// dem::Domain's further capabilities (include/dfcouple/dem/): the contact visitor,
+// bonds that carry tension, the stress servo, energy accounts and diagnostics, VTK
+// output and save/restore. Tags [dem][visitor|bonds|servo|balance|diagnostics|output|state].
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/output.hpp"
+#include "dfcouple/dem/servo.hpp"
+
+using namespace dfcouple;
+using dem::BondParams;
+using dem::ContactInfo;
+using dem::ContactKind;
+using dem::Domain;
+using dem::DomainOptions;
+using dem::LocalDamping;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+double rel(double a, double b) { return std::abs(a / b - 1); }
+
+/// A box [0, w] x [0, h] of four walls (bottom 0, right 1, top 2, left 3).
+template <class D>
+void add_box(D& d, double w, double h) {
+    d.add_wall(Vec2(0, 0), Vec2(w, 0));
+    d.add_wall(Vec2(w, 0), Vec2(w, h));
+    d.add_wall(Vec2(w, h), Vec2(0, h));
+    d.add_wall(Vec2(0, h), Vec2(0, 0));
+}
+
+/// A jittered square lattice of nx x ny discs of radii in [0.8, 1] r0 in the box
+/// [0, nx 2 r0] x [0, ny 2 r0 + headroom], deterministic for the seed.
+template <class D>
+void add_lattice(D& d, int nx, int ny, double r0, double rho, unsigned seed) {
+    std::mt19937_64 gen(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const double r = r0 * (0.8 + 0.2 * u(gen));
+            const double jx = (r0 - r) * (2 * u(gen) - 1), jy = (r0 - r) * (2 * u(gen) - 1);
+            d.add_disc(Vec2((2 * i + 1) * r0 + jx, (2 * j + 1) * r0 + jy), r, rho);
+        }
+}
+
+[[maybe_unused]] std::filesystem::path out_dir(const char* sub) {
+    const char* env = std::getenv("DFCOUPLE_TEST_OUT");
+    std::filesystem::path p = env ? std::filesystem::path(env) : std::filesystem::temp_directory_path() / "dfcouple_tests";
+    p /= sub;
+    std::filesystem::create_directories(p);
+    return p;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------
+TEST_CASE("contact visitor: sides, point, normal, force and overlap of the last pass", "[dem][visitor]") {
+    LinearContact::params lp{1e6, 5e5, 0.5, 0};
+    Domain<> d(lp);
+    const double r = 0.01;
+    d.add_disc(Vec2(0, 0.0099), r, 2600);            // on the wall below (overlap 1e-4)
+    d.add_disc(Vec2(0.0199, 0.0099), r, 2600);       // touches disc 0 (overlap 1e-4)
+    d.add_disc(Vec2(0.2, 0.5), r, 2600);             // alone
+    d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+    d.set_velocity(1, Vec2(0, 0.01));
+    d.compute_forces();
+    d.integrate(1e-6);
+    d.compute_forces();  // a shear increment on the pair
+    std::size_t npp = 0, npw = 0;
+    double worst = 0;
+    Vec2 sum_on_body1 = Vec2::Zero();
+    d.for_each_contact([&](const ContactInfo& c) {
+        CHECK(std::abs(c.normal.norm() - 1) < 1e-14);
+        CHECK((c.force - (c.normal_force * c.normal + c.shear_force * perp(c.normal))).norm() < 1e-12);
+        CHECK(!c.bonded);
+        CHECK(c.overlap > 0);
+        if (c.kind == ContactKind::pebble_pebble) {
+            ++npp;
+            CHECK(c.pebble1 == 0);
+            CHECK(c.side2 == 1);
+            CHECK(c.body2 == 1);
+            const Vec2 n = (d.position(1) - d.position(0)).normalized();
+            worst = std::max(worst, (c.normal - n).norm());
+            worst = std::max(worst, std::abs(c.overlap - (2 * r - (d.position(1) - d.position(0)).norm())));
+            worst = std::max(worst, (c.point - 0.5 * (d.position(0) + d.position(1))).norm());
+            CHECK(std::abs(c.normal_force - 1e6 * c.overlap) < 1e-9);
+            CHECK(std::abs(c.shear_force) > 0);
+            sum_on_body1 += c.force;
+        } else {
+            ++npw;
+            CHECK(c.side2 == 0);
+            CHECK(c.body2 == ContactInfo::no_body);
+            CHECK(std::abs(c.point.y()) < 1e-15);
+            worst = std::max(worst, (c.normal - Vec2(0, -1)).norm());
+            // the wall records the same F^[C]
+            REQUIRE(d.wall_contacts(0).size() >= 1);
+            bool found = false;
+            for (const auto& wc : d.wall_contacts(0))
+                if ((wc.force - c.force).norm() < 1e-12 * c.force.norm()) found = true;
+            CHECK(found);
+            if (c.pebble1 == 1) sum_on_body1 -= c.force;
+        }
+    });
+    CHECK(npp == 1);
+    CHECK(npw == 2);
+    // body 1 receives +F^[C] of the pair and -F^[C] of its wall contact, plus gravity (none)
+    const double fr = (sum_on_body1 - d.force(1)).norm() / d.force(1).norm();
+    std::printf("[dem][visitor] geometry error %.2e m, body force reassembled from the contacts rel. error %.2e\n",
+                worst, fr);
+    CHECK(worst < 1e-12);
+    CHECK(fr < 1e-12);
+}
+
+// ------------------------------------------------------------------------------------
+// Bonds. Heavy discs driven kinematically (velocities reset every step) so that the
+// imposed relative motion is nearly exact; forces are read off the bodies.
+namespace {
+struct Driven {
+    double R = 0.01, rho = 1e9, dt = 1e-3;
+};
+}  // namespace
+
+TEST_CASE("bonds carry tension at any gap and break at the tensile strength", "[dem][bonds]") {
+    const Driven s;
+    const LinearContact::params lp{1e6, 5e5, 0.5, 0};
+    const double strength = 40;  // N: reached at a gap of 4e-5 m
+    const double v = 1e-5;       // m/s: kn v dt = 1e-2 N per step, 2.5e-4 of the strength
+    Domain<> d(lp);
+    d.add_disc(Vec2(0, 0), s.R, s.rho);
+    d.add_disc(Vec2(2 * s.R - 1e-6, 0), s.R, s.rho);
+    const std::size_t nb = d.bond_touching(BondParams{strength, 1e3, 0, 0});
+    REQUIRE(nb == 1);
+    double peak = 0, gap_at_peak = 0;
+    int k = 0;
+    for (; k < 20000 && d.bond_count() == 1; ++k) {
+        d.set_velocity(0, Vec2::Zero());
+        d.set_velocity(1, Vec2(v, 0));
+        d.set_spin(0, 0);
+        d.set_spin(1, 0);
+        d.step(s.dt);
+        if (d.bond_count() == 1) {
+            const double t = -d.force(1).x();
+            if (t > peak) {
+                peak = t;
+                gap_at_peak = d.bonds()[0].gap;
+            }
+        }
+    }
+    REQUIRE(d.bond_count() == 0);
+    CHECK(d.broken_bonds_tension() == 1);
+    CHECK(d.broken_bonds_shear() == 0);
+    // after breaking no force is carried at a gap
+    d.step(s.dt);
+    CHECK(d.force(1).norm() == 0);
+    CHECK(d.contact_count() == 0);
+    std::printf("[dem][bonds] tension: peak %.6f N at gap %.3e m vs strength %.1f N (rel. error %.2e), broke at step %d\n",
+                peak, gap_at_peak, strength, rel(peak, strength), k);
+    CHECK(gap_at_peak > 3.9e-5);
+    CHECK(peak <= strength);
+    CHECK(rel(peak, strength) < 0.01);
+}
+
+TEST_CASE("a bonded pair sheared breaks at the shear strength, then slides as the law", "[dem][bonds]") {
+    const Driven s;
+    const LinearContact::params lp{1e6, 5e5, 0.5, 0};
+    const double strength = 30, delta = 1e-5, vt = 1e-5;
+    Domain<> d(lp);
+    d.add_disc(Vec2(0, 0), s.R, s.rho);
+    d.add_disc(Vec2(2 * s.R - delta, 0), s.R, s.rho);
+    d.bond(0, 1, BondParams{1e3, strength, 0, 0});
+    REQUIRE(d.bond_count() == 1);
+    double peak = 0, last = 0;
+    for (int k = 0; k < 12000; ++k) {
+        d.set_velocity(0, Vec2::Zero());
+        d.set_velocity(1, Vec2(0, vt));
+        d.set_spin(0, 0);
+        d.set_spin(1, 0);
+        d.step(s.dt);
+        const Vec2 n = (d.position(1) - d.position(0)).normalized();
+        last = std::abs(cross(n, d.force(1)));
+        if (d.bond_count() == 1) peak = std::max(peak, last);
+    }
+    const double coulomb = 0.5 * lp.kn * (2 * s.R - (d.position(1) - d.position(0)).norm());
+    std::printf("[dem][bonds] shear: peak %.6f N vs strength %.1f N (rel. error %.2e); after breaking %.5f N vs "
+                "mu F_n = %.5f N\n",
+                peak, strength, rel(peak, strength), last, coulomb);
+    CHECK(d.broken_bonds_shear() == 1);
+    CHECK(peak <= strength);
+    CHECK(rel(peak, strength) < 0.01);
+    CHECK(rel(last, coulomb) < 1e-4);
+}
+
+TEST_CASE("a bonded cluster crushed between two walls breaks bonds; a contact formed later is unbonded",
+          "[dem][bonds]") {
+    const LinearContact::params lp{1e6, 5e5, 0.5, 0.05};
+    const double r = 0.01, rho = 2600;
+    Domain<LinearContact, LocalDamping> d(lp, {}, {0.7});
+    // a hexagonal cluster: a centre disc and six around it, touching
+    const Vec2 c0(0, 0.03);
+    d.add_disc(c0, r, rho);
+    for (int k = 0; k < 6; ++k) d.add_disc(c0 + 2 * r * Vec2(std::cos(k * pi / 3), std::sin(k * pi / 3)), r, rho);
+    // a free disc beside the cluster, pushed in later by the side wall
+    d.add_disc(Vec2(0.05, 0.03), r, rho);
+    d.add_wall(Vec2(-0.1, 0.03 - 2 * r * std::sin(pi / 3) - r), Vec2(0.1, 0.03 - 2 * r * std::sin(pi / 3) - r));  // below
+    const double ytop0 = 0.03 + 2 * r * std::sin(pi / 3) + r;
+    d.add_wall(Vec2(0.1, ytop0), Vec2(-0.1, ytop0));  // above
+    const std::size_t nb0 = d.bond_touching(BondParams{20, 20, 0, 0}, 1e-9,
+                                            [](std::size_t a, std::size_t b) { return a < 7 && b < 7; });
+    REQUIRE(nb0 == 12);  // 6 spokes + 6 ring
+    const double dt = 2e-5, vwall = 0.05;
+    std::size_t max_bonds = d.bond_count();
+    bool new_contact_checked = false;
+    double ytop = ytop0;
+    for (int k = 0; k < 6000; ++k) {
+        d.compute_forces();
+        max_bonds = std::max(max_bonds, d.bond_count());
+        d.for_each_contact([&](const ContactInfo& c) {
+            if (c.kind == ContactKind::pebble_pebble && (c.body1 == 7 || c.body2 == 7)) {
+                CHECK(!c.bonded);
+                new_contact_checked = true;
+            }
+        });
+        if (ytop > 0.03 + r) {  // the top wall comes down: crushing
+            ytop -= vwall * dt;
+            d.set_wall(1, {Vec2(0.1, ytop), Vec2(-0.1, ytop), Vec2(0, -vwall), Vec2(0, -vwall)});
+        } else {
+            d.set_wall(1, {Vec2(0.1, ytop), Vec2(-0.1, ytop), Vec2::Zero(), Vec2::Zero()});
+        }
+        d.set_velocity(7, Vec2(-0.2, 0));  // the free disc is driven into the cluster
+        d.integrate(dt);
+    }
+    std::printf("[dem][bonds] cluster crushed: %zu of 12 bonds broken (%zu in tension, %zu in shear), %zu intact; "
+                "the free disc made %s unbonded contact\n",
+                d.broken_bond_count(), d.broken_bonds_tension(), d.broken_bonds_shear(), d.bond_count(),
+                new_contact_checked ? "an" : "NO");
+    CHECK(max_bonds == 12);
+    CHECK(d.broken_bond_count() > 0);
+    CHECK(d.broken_bond_count() + d.bond_count() == 12);
+    CHECK(new_contact_checked);
+}
+
+// ------------------------------------------------------------------------------------
+// A small packing: a jittered 12 x 12 lattice of discs settled under gravity with
+// local damping in a box whose top wall is the servo's platen.
+namespace {
+constexpr int NX = 12, NY = 12, SETTLE_STEPS = 12000;
+constexpr double R0 = 0.01, RHO = 2600;
+const LinearContact::params packing_law{1e6, 5e5, 0.5, 0.05};
+
+using DampedDomain = Domain<LinearContact, LocalDamping>;
+
+struct Settled {
+    DampedDomain d;
+    double dt, ratio_start, ratio_end;
+};
+
+Settled settle_packing() {
+    DomainOptions o;
+    o.gravity = Vec2(0, -9.81);
+    DampedDomain d(packing_law, o, {0.7});
+    add_lattice(d, NX, NY, R0, RHO, 7);
+    add_box(d, NX * 2 * R0, NY * 2 * R0 + 2 * R0);
+    d.compute_forces();
+    const double dt = 0.25 * d.critical_dt();  // a free disc's estimate; a packed disc's limit is ~0.7 of it
+    double ratio_start = -1;
+    for (int k = 0; k < SETTLE_STEPS; ++k) {
+        if (k > 0) d.compute_forces();
+        if (k == 1000) ratio_start = d.unbalanced_force_ratio();
+        d.integrate(dt);
+    }
+    d.compute_forces();
+    const double ratio_end = d.unbalanced_force_ratio();
+    return {d, dt, ratio_start, ratio_end};
+}
+
+/// The settled packing, computed once per run (deterministic), copied by each test.
+DampedDomain make_settled_packing(double& dt, double& ratio_start, double& ratio_end) {
+    static const Settled s = settle_packing();
+    dt = s.dt;
+    ratio_start = s.ratio_start;
+    ratio_end = s.ratio_end;
+    return s.d;
+}
+}  // namespace
+
+TEST_CASE("the unbalanced-force ratio of a settling packing goes to ~0", "[dem][diagnostics]") {
+    double dt = 0, r0 = 0, r1 = 0;
+    const DampedDomain d = make_settled_packing(dt, r0, r1);
+    const dem::ContactStatistics st = d.contact_statistics();
+    // the weight of the packing is carried by the walls (the side walls take a part by friction)
+    double weight = 0, bottom = 0;
+    for (std::size_t b = 0; b < d.body_count(); ++b) weight += d.mass(b) * 9.81;
+    for (std::size_t w = 0; w < d.wall_count(); ++w)
+        for (const auto& c : d.wall_contacts(w)) bottom -= c.force.y();
+    std::printf("[dem][diagnostics] %zu discs, dt %.3e s: unbalanced-force ratio %.3e while falling (step 1000), "
+                "%.3e settled (step %d); contacts %zu, mean force %.3f N, max %.3f N, mean overlap %.3e m, max "
+                "%.3e m; wall loads / weight - 1 = %.2e\n",
+                d.body_count(), dt, r0, r1, SETTLE_STEPS, st.contacts, st.mean_force, st.max_force, st.mean_overlap, st.max_overlap,
+                bottom / weight - 1);
+    CHECK(r0 > 1e-2);
+    CHECK(r1 < 1e-4);
+    CHECK(st.max_force >= st.mean_force);
+    CHECK(st.max_overlap >= st.mean_overlap);
+    CHECK(st.mean_overlap > 0);
+    // mean contact force cross-check with the visitor
+    double sum = 0;
+    std::size_t n = 0;
+    d.for_each_contact([&](const ContactInfo& c) {
+        sum += c.force.norm();
+        ++n;
+    });
+    CHECK(n == st.contacts);
+    CHECK(std::abs(sum / static_cast<double>(n) - st.mean_force) < 1e-12 * st.mean_force);
+    CHECK(std::abs(bottom / weight - 1) < 1e-3);
+}
+
+TEST_CASE("a servo-controlled platen reaches its target stress and holds it", "[dem][servo]") {
+    double dt = 0, r0 = 0, r1 = 0;
+    DampedDomain d = make_settled_packing(dt, r0, r1);
+    const double target = 5e3;  // Pa
+    // the platen starts a fifth of a radius above the highest disc
+    double top = 0;
+    for (std::size_t b = 0; b < d.body_count(); ++b) top = std::max(top, d.position(b).y() + d.bodies().radius[b]);
+    const double w = NX * 2 * R0;
+    d.set_wall(2, {Vec2(w, top + 0.2 * R0), Vec2(0, top + 0.2 * R0), Vec2::Zero(), Vec2::Zero()});
+    dem::WallServo servo({2}, {.target_stress = target, .direction = Vec2(0, -1), .max_speed = 0.05});
+    const int steps = 7000, hold = 3000;
+    std::vector<double> sigma(steps);
+    for (int k = 0; k < steps; ++k) {
+        d.compute_forces();
+        sigma[k] = servo.stress(d);
+        servo.update(d, dt);
+        d.integrate(dt);
+    }
+    // the step from which the stress stays within 1 % of the target to the end
+    int reached = steps;
+    while (reached > 0 && std::abs(sigma[reached - 1] / target - 1) < 0.01) --reached;
+    double worst_hold = 0;
+    for (int k = steps - hold; k < steps; ++k) worst_hold = std::max(worst_hold, std::abs(sigma[k] / target - 1));
+    std::printf("[dem][servo] target %.0f Pa: within 1 %% from step %d (%.3f s) to the end (step %d); largest "
+                "deviation over the last %d steps %.2e (final %.3f Pa, platen at y = %.5f m, speed %.2e m/s)\n",
+                target, reached, reached * dt, steps, hold, worst_hold, sigma.back(), d.wall(2).a.y(), servo.speed());
+    CHECK(reached <= steps - hold);
+    CHECK(worst_hold < 0.01);
+}
+
+TEST_CASE("energy balance of a damped frictional run with a moving wall", "[dem][balance]") {
+    DomainOptions o;
+    o.gravity = Vec2(0, -9.81);
+    DampedDomain d(packing_law, o, {0.3});
+    add_lattice(d, 8, 8, R0, RHO, 3);
+    const double w = 8 * 2 * R0, h = 8 * 2 * R0 + 2 * R0;
+    add_box(d, w, h);
+    d.compute_forces();
+    const double dt = 0.2 * d.critical_dt();
+    auto total = [&] {
+        const auto& e = d.energy_accounts();
+        return d.kinetic_energy_at_pass(dt) + d.strain_energy() + d.gravity_potential_energy() + e.dissipated() -
+               e.wall_work;
+    };
+    const double e0 = total();
+    double worst = 0;
+    const double vw = -0.02;  // the right wall moves in
+    double xr = w;
+    for (int k = 0; k < 8000; ++k) {
+        if (k > 0) {
+            d.compute_forces();
+            worst = std::max(worst, std::abs(total() - e0));
+        }
+        xr += vw * dt;
+        d.set_wall(1, {Vec2(xr, 0), Vec2(xr, h), Vec2(vw, 0), Vec2(vw, 0)});
+        d.integrate(dt);
+    }
+    const auto& e = d.energy_accounts();
+    const double scale = e.dissipated() + std::abs(e.wall_work);
+    std::printf("[dem][balance] after %zu steps: friction %.5e J, dashpot %.5e J, local damping %.5e J, wall work "
+                "%.5e J, kinetic %.3e J, strain %.5e J; worst |E - E0| = %.3e J = %.2e of (dissipated + |wall work|)\n",
+                d.step_count(), e.friction, e.dashpot, e.local_damping, e.wall_work, d.kinetic_energy(),
+                d.strain_energy(), worst, worst / scale);
+    CHECK(e.friction > 0);
+    CHECK(e.dashpot > 0);
+    CHECK(e.local_damping > 0);
+    CHECK(e.wall_work > 0);
+    CHECK(worst / scale < 2e-3);
+}
+
+// ------------------------------------------------------------------------------------
+// VTK output: the [dem][output] case writes particles.vtp, contacts.vtp and expected.txt
+// (the values the files must hold, %.17g) into $DFCOUPLE_TEST_OUT/dem_vtk;
+// tests/check_dem_vtk.py reads the .vtp files back with VTK's readers and compares.
+namespace {
+template <class T>
+void put_array(std::FILE* f, const char* where, const char* name, int comps, const std::vector<T>& v) {
+    std::fprintf(f, "%s %s %d %zu", where, name, comps, v.size() / static_cast<std::size_t>(comps));
+    for (const T& x : v) std::fprintf(f, " %.17g", static_cast<double>(x));
+    std::fprintf(f, "\n");
+}
+}  // namespace
+
+TEST_CASE("particles and the contact force network written as VTK PolyData", "[dem][output]") {
+    const LinearContact::params lp{1e6, 5e5, 0.5, 0};
+    Domain<> d(lp);
+    const double r = 0.01;
+    d.add_disc(Vec2(0, 0.0099), r, 2600, Vec2(0.1, -0.2), 3);
+    d.add_disc(Vec2(0.0199, 0.0099), r, 2600);
+    d.add_disc(Vec2(0.0398, 0.0105), r, 2600);  // a gap of 1e-4 to disc 1: bonded below
+    dem::ClumpTemplate two;
+    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
+    d.add_clump(two, Vec2(0.08, 0.0058), 0.3, 2600, Vec2(0, 0.05), -1);
+    d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+    d.compute_forces();
+    REQUIRE(d.bond(1, 2, BondParams{1e3, 1e3, 0, 0}) == 1);
+    d.compute_forces();
+    d.integrate(1e-6);
+    d.compute_forces();
+    const std::filesystem::path dir = out_dir("dem_vtk");
+    const dem::VtpCounts pc = dem::write_particles_vtp(d, dir / "particles.vtp");
+    const dem::VtpCounts cc = dem::write_contacts_vtp(d, dir / "contacts.vtp");
+    CHECK(pc.points == d.pebble_count());
+    CHECK(pc.cells == d.pebble_count());
+    std::size_t ncontacts = 0, nwall = 0, nbonded = 0;
+    d.for_each_contact([&](const ContactInfo& c) {
+        ++ncontacts;
+        nwall += c.kind == ContactKind::pebble_wall ? 1 : 0;
+        nbonded += c.bonded ? 1 : 0;
+    });
+    CHECK(cc.cells == ncontacts);
+    CHECK(cc.points == d.pebble_count() + nwall);
+    CHECK(nbonded == 1);
+    std::printf("[dem][output] %zu pebbles (%zu bodies), %zu contacts (%zu on the wall, %zu bonded) written to %s\n",
+                d.pebble_count(), d.body_count(), ncontacts, nwall, nbonded, dir.string().c_str());
+
+    // what the files must hold, computed here independently of output.hpp
+    std::FILE* f = std::fopen((dir / "expected.txt").string().c_str(), "w");
+    REQUIRE(f);
+    const auto& P = d.pebbles();
+    const auto& B = d.bodies();
+    std::vector<double> pts, rad, vel, spin, body;
+    for (std::size_t i = 0; i < P.size(); ++i) {
+        const std::size_t b = P.body[i];
+        pts.insert(pts.end(), {P.x[i].x(), P.x[i].y(), 0.0});
+        rad.push_back(P.radius[i]);
+        const Vec2 v = B.v[b] + cross(B.omega[b], Vec2(P.x[i] - B.x[b]));
+        vel.insert(vel.end(), {v.x(), v.y(), 0.0});
+        spin.push_back(B.omega[b]);
+        body.push_back(static_cast<double>(b));
+    }
+    std::fprintf(f, "file particles.vtp %zu %zu\n", P.size(), P.size());
+    put_array(f, "points", "xyz", 3, pts);
+    put_array(f, "point", "radius", 1, rad);
+    put_array(f, "point", "velocity", 3, vel);
+    put_array(f, "point", "spin", 1, spin);
+    put_array(f, "point", "body", 1, body);
+    std::vector<double> cpts = pts, conn, force, fn, fs, kind, bonded;
+    d.for_each_contact([&](const ContactInfo& c) {
+        std::size_t other = c.side2;
+        if (c.kind == ContactKind::pebble_wall) {
+            other = cpts.size() / 3;
+            cpts.insert(cpts.end(), {c.point.x(), c.point.y(), 0.0});
+        }
+        conn.insert(conn.end(), {static_cast<double>(c.pebble1), static_cast<double>(other)});
+        force.push_back(std::sqrt(c.force.x() * c.force.x() + c.force.y() * c.force.y()));
+        fn.push_back(c.normal_force);
+        fs.push_back(c.shear_force);
+        kind.push_back(c.kind == ContactKind::pebble_wall ? 1 : 0);
+        bonded.push_back(c.bonded ? 1 : 0);
+    });
+    std::fprintf(f, "file contacts.vtp %zu %zu\n", cpts.size() / 3, force.size());
+    put_array(f, "points", "xyz", 3, cpts);
+    put_array(f, "lines", "connectivity", 2, conn);
+    put_array(f, "cell", "force", 1, force);
+    put_array(f, "cell", "normal_force", 1, fn);
+    put_array(f, "cell", "shear_force", 1, fs);
+    put_array(f, "cell", "kind", 1, kind);
+    put_array(f, "cell", "bonded", 1, bonded);
+    std::fclose(f);
+}
+
+// ------------------------------------------------------------------------------------
+TEST_CASE("save and restore: a restored run continues bit-identically", "[dem][state]") {
+    DomainOptions o;
+    o.gravity = Vec2(0, -9.81);
+    DampedDomain d(packing_law, o, {0.3});
+    add_lattice(d, 8, 8, R0, RHO, 11);
+    dem::ClumpTemplate two;
+    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
+    d.add_clump(two, Vec2(0.08, 0.2), 0.3, RHO);
+    const double w = 8 * 2 * R0, h = 8 * 2 * R0 + 6 * R0;
+    add_box(d, w, h);
+    d.compute_forces();
+    const double dt = 0.2 * d.critical_dt();
+    dem::WallServo servo({2}, {.target_stress = 2e3, .direction = Vec2(0, -1), .max_speed = 0.05});
+    auto run = [&](DampedDomain& x, int n) {
+        for (int k = 0; k < n; ++k) {
+            x.compute_forces();
+            servo.update(x, dt);
+            x.integrate(dt);
+        }
+    };
+    run(d, 1500);
+    d.bond_touching(BondParams{30, 30, 0, 0});  // bonds with history from here on
+    run(d, 500);
+    const std::size_t bonds_at_save = d.bond_count();
+    const std::filesystem::path file = out_dir("dem_state") / "state.bin";
+    d.save(file);
+    const int M = 1500;
+    run(d, M);
+
+    DampedDomain e(LinearContact::params{1, 0, 0, 0});  // anything: restore replaces it all
+    e.restore(file);
+    CHECK(e.bond_count() == bonds_at_save);
+    run(e, M);
+    std::size_t differ = 0;
+    double worst = 0;
+    REQUIRE(e.body_count() == d.body_count());
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        if (!(d.position(b) == e.position(b)) || !(d.velocity(b) == e.velocity(b)) || d.spin(b) != e.spin(b) ||
+            d.angle(b) != e.angle(b))
+            ++differ;
+        worst = std::max({worst, (d.position(b) - e.position(b)).norm(), (d.velocity(b) - e.velocity(b)).norm()});
+    }
+    std::printf("[dem][state] %zu bodies, %zu bonds at the save (%zu broken by the end), %zu contacts: after %d more "
+                "steps %zu bodies differ (largest difference %.3g); time %.17g vs %.17g, steps %zu vs %zu, "
+                "neighbour builds %zu vs %zu\n",
+                d.body_count(), bonds_at_save, d.broken_bond_count(), d.contact_count(), M, differ, worst, d.time(),
+                e.time(), d.step_count(), e.step_count(), d.neighbour_builds(), e.neighbour_builds());
+    CHECK(differ == 0);
+    CHECK(d.time() == e.time());
+    CHECK(d.step_count() == e.step_count());
+    CHECK(d.bond_count() == e.bond_count());
+    CHECK(d.broken_bond_count() == e.broken_bond_count());
+    CHECK(d.energy_accounts().friction == e.energy_accounts().friction);
+    CHECK(d.wall(2).a == e.wall(2).a);
+    CHECK(d.neighbour_builds() == e.neighbour_builds());
+
+    // a file that does not fit is refused with an io_error naming it
+    Domain<> other(packing_law);
+    CHECK_THROWS_AS(other.restore(file), io_error);
+    CHECK_THROWS_WITH(other.restore(file), Catch::Contains("state.bin") && Catch::Contains("damping"));
+    const std::filesystem::path bad = out_dir("dem_state") / "truncated.bin";
+    {
+        std::ifstream in(file, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::ofstream out(bad, std::ios::binary);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
+    }
+    DampedDomain t(packing_law);
+    CHECK_THROWS_WITH(t.restore(bad), Catch::Contains("truncated"));
+    CHECK(t.body_count() == 0);  // a failed restore leaves the domain as it was
+    CHECK_THROWS_AS(t.restore(out_dir("dem_state") / "missing.bin"), io_error);
+}
+
+TEST_CASE("bond requests that cannot be honoured are refused", "[dem][bonds]") {
+    Domain<> d(LinearContact::params{1e6, 5e5, 0.5, 0});
+    dem::ClumpTemplate two;
+    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
+    d.add_clump(two, Vec2(0, 0), 0, 2600);      // pebbles 0, 1
+    d.add_disc(Vec2(0.0159, 0), 0.006, 2600);  // pebble 2 touches pebble 1
+    const BondParams ok{10, 10, 0, 0};
+    CHECK_THROWS_WITH(d.bond(0, 1, ok), Catch::Contains("one body"));
+    CHECK_THROWS_WITH(d.bond(1, 7, ok), Catch::Contains("pebble j"));
+    CHECK_THROWS_WITH(d.bond(1, 2, BondParams{0, 10, 0, 0}), Catch::Contains("normal_strength"));
+    CHECK(d.bond(2, 1, ok) == 1);
+    CHECK_THROWS_WITH(d.bond(1, 2, ok), Catch::Contains("already bonded"));
+    CHECK_THROWS_WITH(d.bond_touching(ok, 1.0), Catch::Contains("skin"));
+    CHECK(d.bond_touching(ok) == 0);  // the only touching pair is bonded already
+    d.compute_forces();
+    CHECK(d.bond_count() == 1);
+    CHECK(d.contact_count() == 0);  // the bonded pair is the bond's, not an ordinary contact
+    std::size_t seen = 0;
+    d.for_each_contact([&](const ContactInfo& c) {
+        ++seen;
+        CHECK(c.bonded);
+        CHECK(c.normal_force > 0);
+    });
+    CHECK(seen == 1);
+}
