@@ -12,6 +12,9 @@
 #                                 of false positives under sanitizers and
 #                                 advises against -Werror with them; stages 1
 #                                 and 2 enforce -Werror.
+# All stages compile with -g1 (line tables for backtraces and sanitizer reports,
+# no variable info): full -g costs about a third more compile time on these
+# template-heavy translation units, and compile time is most of a CI run.
 # Every stage runs even if an earlier one failed; the script exits non-zero if
 # any failed. The last line printed is stage 1's ctest summary line
 # ("NN% tests passed, N tests failed out of M").
@@ -62,6 +65,7 @@ stage_gcc() {
   cmake -S "$ROOT" -B "$dir" \
     -DCMAKE_CXX_COMPILER=g++ \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
     -DDFCOUPLE_WERROR=ON \
     -DDFCOUPLE_SANITIZE=OFF \
     -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
@@ -74,6 +78,7 @@ stage_clang() {
   cmake -S "$ROOT" -B "$dir" \
     -DCMAKE_CXX_COMPILER=clang++-14 \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
     -DDFCOUPLE_WERROR=ON \
     -DDFCOUPLE_SANITIZE=OFF \
     -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
@@ -86,7 +91,7 @@ stage_asan() {
   cmake -S "$ROOT" -B "$dir" \
     -DCMAKE_CXX_COMPILER=g++ \
     -DCMAKE_BUILD_TYPE=Debug \
-    "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" \
+    "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" \
     -DDFCOUPLE_WERROR=OFF \
     -DDFCOUPLE_SANITIZE=ON \
     -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=OFF -DDFCOUPLE_BUILD_BENCH=OFF || return 1

@@ -12,6 +12,7 @@ dfcouple_add_catch(NAME dem.stiffness FILTER "[dem][stiffness]" LABELS dem)
 dfcouple_add_catch(NAME dem.policy FILTER "[dem][policy]" LABELS dem)
 dfcouple_add_catch(NAME dem.laws FILTER "[laws]" LABELS dem)
 # tests/test_dem_verify.cpp: the hexagonal lattice (moduli; energy of a dense assembly).
-dfcouple_add_catch(NAME dem.hexagonal_moduli FILTER "[dem][hexagonal]" LABELS dem)
+dfcouple_add_catch(NAME dem.hexagonal_moduli FILTER "[dem][hexagonal]~[slow]" LABELS dem)
+dfcouple_add_catch(NAME dem.hexagonal_moduli_range FILTER "[dem][hexagonal][slow]" LABELS dem slow)
 dfcouple_add_catch(NAME dem.dense_energy FILTER "[dem][dense]~[slow]" LABELS dem)
 dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" LABELS dem slow)

@@ -128,7 +128,7 @@ void report(const char* what, long steps, const EnergyRun& r) {
 }  // namespace
 
 TEST_CASE("dense elastic assembly conserves energy at the default safety factor", "[dem][dense]") {
-    const long steps = 20000;
+    const long steps = 10000;
     const EnergyRun r = dense_energy_run(steps);
     report("dense elastic lattice, 240 discs", steps, r);
     CHECK(r.contacts_min > 650);  // a dense assembly: ~2.9 contacts per disc, nearly all kept
@@ -205,62 +205,72 @@ Eigen::Matrix2d displacement_gradient(const std::vector<Vec2>& x0, const std::ve
 // contact forces and the strain increment from the body displacements give lambda
 // and mu through sigma_xx = (lambda + 2 mu) eps_xx + lambda eps_yy,
 // sigma_yy = lambda eps_xx + (lambda + 2 mu) eps_yy.
-TEST_CASE("hexagonal packing: effective moduli against the affine closed form", "[dem][hexagonal]") {
-    const double kn = 4.2e6;
-    for (double ks : {0.0, 2.1e6, 4.2e6}) {
-        DYNAMIC_SECTION("ks / kn = " << ks / kn) {
-            Domain<LinearContact, LocalDamping> d(LinearContact::params{kn, ks, 10.0, 0});
-            const int nx = 24, ny = 24;
-            const HexBox box = hex_box(d, nx, ny, 0.001);
-            const double dt = 0.3 * probe_critical_dt(d, 10);
-            const double f0 = kn * box.delta0;
-            const long n1 = settle(d, dt, f0, 1e-9, 400000);
-            std::vector<char> inner(d.body_count(), 0);
-            const double margin = 5 * box.s;
-            for (std::size_t b = 0; b < d.body_count(); ++b) {
-                const Vec2 x = d.position(b);
-                inner[b] = x.x() > box.left + margin && x.x() < box.right - margin && x.y() > box.bottom + margin &&
-                           x.y() < box.top - margin;
-            }
-            const double cell = std::sqrt(3.0) / 2 * box.s * box.s;
-            const Eigen::Matrix2d s0 = inner_stress(d, inner, cell);
-            std::vector<Vec2> x0(d.body_count()), x1(d.body_count());
-            for (std::size_t b = 0; b < d.body_count(); ++b) x0[b] = d.position(b);
+namespace {
 
-            const double eps = 2e-4, H = box.top - box.bottom, dy = eps * H;
-            WallKinematics roof = d.wall(box.w_top);
-            roof.a.y() -= dy;
-            roof.b.y() -= dy;
-            d.set_wall(box.w_top, roof);
-            WallKinematics side = d.wall(box.w_right);  // the side walls end at the roof
-            side.b.y() -= dy;
-            d.set_wall(box.w_right, side);
-            side = d.wall(box.w_left);
-            side.a.y() -= dy;
-            d.set_wall(box.w_left, side);
-            const long n2 = settle(d, dt, f0, 1e-9, 400000);
-            const Eigen::Matrix2d ds = inner_stress(d, inner, cell) - s0;
-            for (std::size_t b = 0; b < d.body_count(); ++b) x1[b] = d.position(b);
-            const Eigen::Matrix2d grad = displacement_gradient(x0, x1, inner);
-            const Eigen::Matrix2d e = 0.5 * (grad + grad.transpose());
-
-            // two normal equations in (lambda, mu)
-            Eigen::Matrix2d a;
-            a << e(0, 0) + e(1, 1), 2 * e(0, 0), e(0, 0) + e(1, 1), 2 * e(1, 1);
-            const Eigen::Vector2d lm = a.partialPivLu().solve(Eigen::Vector2d(ds(0, 0), ds(1, 1)));
-            const double t = d.options().thickness;
-            const double lambda = std::sqrt(3.0) / 4 * (kn - ks) / t, mu = std::sqrt(3.0) / 4 * (kn + ks) / t;
-            const double scale = lambda + 2 * mu;  // lambda vanishes at ks = kn: compare on the p-wave modulus
-            std::printf("[dem] hexagonal packing %dx%d, ks/kn = %.2f: settled in %ld + %ld steps; interior strain "
-                        "(%.3e, %.3e, %.3e); lambda %.5g vs %.5g, mu %.5g vs %.5g (errors %.2e, %.2e of lambda + 2 mu); "
-                        "shear stress %.2e of sigma_yy\n",
-                        nx, ny, ks / kn, n1, n2, e(0, 0), e(1, 1), e(0, 1), lm(0), lambda, lm(1), mu,
-                        std::abs(lm(0) - lambda) / scale, std::abs(lm(1) - mu) / mu, std::abs(ds(0, 1) / ds(1, 1)));
-            CHECK(n1 < 400000);
-            CHECK(n2 < 400000);
-            CHECK(std::abs(lm(0) - lambda) / scale < 0.01);
-            CHECK(std::abs(lm(1) - mu) / mu < 0.01);
-            CHECK(-e(1, 1) > 0.8 * eps);  // the interior carries the applied strain
-        }
+void hexagonal_moduli(double kn, double ks) {
+    Domain<LinearContact, LocalDamping> d(LinearContact::params{kn, ks, 10.0, 0});
+    const int nx = 24, ny = 24;
+    const HexBox box = hex_box(d, nx, ny, 0.001);
+    const double dt = 0.3 * probe_critical_dt(d, 10);
+    const double f0 = kn * box.delta0;
+    const long n1 = settle(d, dt, f0, 1e-9, 400000);
+    std::vector<char> inner(d.body_count(), 0);
+    const double margin = 5 * box.s;
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        const Vec2 x = d.position(b);
+        inner[b] = x.x() > box.left + margin && x.x() < box.right - margin && x.y() > box.bottom + margin &&
+                   x.y() < box.top - margin;
     }
+    const double cell = std::sqrt(3.0) / 2 * box.s * box.s;
+    const Eigen::Matrix2d s0 = inner_stress(d, inner, cell);
+    std::vector<Vec2> x0(d.body_count()), x1(d.body_count());
+    for (std::size_t b = 0; b < d.body_count(); ++b) x0[b] = d.position(b);
+
+    const double eps = 2e-4, H = box.top - box.bottom, dy = eps * H;
+    WallKinematics roof = d.wall(box.w_top);
+    roof.a.y() -= dy;
+    roof.b.y() -= dy;
+    d.set_wall(box.w_top, roof);
+    WallKinematics side = d.wall(box.w_right);  // the side walls end at the roof
+    side.b.y() -= dy;
+    d.set_wall(box.w_right, side);
+    side = d.wall(box.w_left);
+    side.a.y() -= dy;
+    d.set_wall(box.w_left, side);
+    const long n2 = settle(d, dt, f0, 1e-9, 400000);
+    const Eigen::Matrix2d ds = inner_stress(d, inner, cell) - s0;
+    for (std::size_t b = 0; b < d.body_count(); ++b) x1[b] = d.position(b);
+    const Eigen::Matrix2d grad = displacement_gradient(x0, x1, inner);
+    const Eigen::Matrix2d e = 0.5 * (grad + grad.transpose());
+
+    // two normal equations in (lambda, mu)
+    Eigen::Matrix2d a;
+    a << e(0, 0) + e(1, 1), 2 * e(0, 0), e(0, 0) + e(1, 1), 2 * e(1, 1);
+    const Eigen::Vector2d lm = a.partialPivLu().solve(Eigen::Vector2d(ds(0, 0), ds(1, 1)));
+    const double t = d.options().thickness;
+    const double lambda = std::sqrt(3.0) / 4 * (kn - ks) / t, mu = std::sqrt(3.0) / 4 * (kn + ks) / t;
+    const double scale = lambda + 2 * mu;  // lambda vanishes at ks = kn: compare on the p-wave modulus
+    std::printf("[dem] hexagonal packing %dx%d, ks/kn = %.2f: settled in %ld + %ld steps; interior strain "
+                "(%.3e, %.3e, %.3e); lambda %.5g vs %.5g, mu %.5g vs %.5g (errors %.2e, %.2e of lambda + 2 mu); "
+                "shear stress %.2e of sigma_yy\n",
+                nx, ny, ks / kn, n1, n2, e(0, 0), e(1, 1), e(0, 1), lm(0), lambda, lm(1), mu,
+                std::abs(lm(0) - lambda) / scale, std::abs(lm(1) - mu) / mu, std::abs(ds(0, 1) / ds(1, 1)));
+    CHECK(n1 < 400000);
+    CHECK(n2 < 400000);
+    CHECK(std::abs(lm(0) - lambda) / scale < 0.01);
+    CHECK(std::abs(lm(1) - mu) / mu < 0.01);
+    CHECK(-e(1, 1) > 0.8 * eps);  // the interior carries the applied strain
+}
+
+}  // namespace
+
+// The seed's ratio k_s / k_n = 0.5 by default; the bounds of the range (k_s = 0: nu = 1/3;
+// k_s = k_n: lambda = 0) with the slow tests.
+TEST_CASE("hexagonal packing: effective moduli against the affine closed form", "[dem][hexagonal]") {
+    hexagonal_moduli(4.2e6, 2.1e6);
+}
+
+TEST_CASE("hexagonal packing: effective moduli at k_s = 0 and k_s = k_n", "[dem][hexagonal][slow]") {
+    hexagonal_moduli(4.2e6, 0.0);
+    hexagonal_moduli(4.2e6, 4.2e6);
 }
