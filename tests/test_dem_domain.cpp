@@ -1,6 +1,7 @@
 // dem::Domain's further capabilities (include/dfcouple/dem/): the contact visitor,
 // bonds that carry tension, the stress servo, energy accounts and diagnostics, VTK
-// output and save/restore. Tags [dem][visitor|bonds|servo|balance|diagnostics|output|state].
+// output and save/restore, OpenMP thread counts. Tags
+// [dem][visitor|bonds|servo|balance|diagnostics|output|state|threads].
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -19,6 +20,11 @@
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/output.hpp"
 #include "dfcouple/dem/servo.hpp"
+#include "dfcouple/dem/viscous_hooke.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 using namespace dfcouple;
 using dem::BondParams;
@@ -587,4 +593,78 @@ TEST_CASE("bond requests that cannot be honoured are refused", "[dem][bonds]") {
         CHECK(c.normal_force > 0);
     });
     CHECK(seen == 1);
+}
+
+namespace {
+
+struct ThreadRun {
+    std::vector<Vec2> x;
+    std::vector<double> omega;
+    double friction = 0, damping = 0;
+    std::size_t contacts = 0;
+};
+
+/// 2 500 discs (above the Domain's parallel threshold) dropped in a box with gravity,
+/// local damping and energy accounts, 400 steps.
+ThreadRun settle_run() {
+    DomainOptions opt;
+    opt.gravity = Vec2(0, -9.81);
+    Domain<dem::ViscousHooke, LocalDamping> d(dem::ViscousHooke::params{1e6, 5e5, 2000, 0.5}, opt, {0.3});
+    add_box(d, 0.5, 0.6);
+    std::mt19937_64 gen(7);
+    std::uniform_real_distribution<double> u(0.8, 1.0);
+    for (int iy = 0; iy < 50; ++iy)
+        for (int ix = 0; ix < 50; ++ix)
+            d.add_disc(Vec2(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy), 0.005 * u(gen), 2650, Vec2(0, -0.5 * u(gen)));
+    const double dt = 0.2 * d.critical_dt();
+    for (int s = 0; s < 400; ++s) d.step(dt);
+    d.compute_forces();
+    ThreadRun r;
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        r.x.push_back(d.position(b));
+        r.omega.push_back(d.spin(b));
+    }
+    r.friction = d.energy_accounts().friction;
+    r.damping = d.energy_accounts().local_damping;
+    r.contacts = d.contact_count();
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thread count repeats exactly",
+          "[dem][threads]") {
+#ifdef _OPENMP
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const ThreadRun one = settle_run();
+    omp_set_num_threads(2);
+    const ThreadRun two = settle_run();
+    const ThreadRun again = settle_run();
+    omp_set_num_threads(saved);
+    double dx = 0, dw = 0;
+    bool same = true;
+    for (std::size_t b = 0; b < one.x.size(); ++b) {
+        dx = std::max(dx, (one.x[b] - two.x[b]).norm());
+        dw = std::max(dw, std::abs(one.omega[b] - two.omega[b]));
+        same = same && two.x[b] == again.x[b] && two.omega[b] == again.omega[b];
+    }
+    INFO(fmt::format("1 vs 2 threads after 400 steps: max |dx| = {:.3e} m (radius 4-5 mm), max |d omega| = {:.3e} "
+                     "rad/s, friction {:.9e} vs {:.9e} J, damping {:.9e} vs {:.9e} J, contacts {} vs {}",
+                     dx, dw, one.friction, two.friction, one.damping, two.damping, one.contacts, two.contacts));
+    WARN(fmt::format("1 vs 2 threads: max |dx| = {:.3e} m, max |d omega| = {:.3e} rad/s, rel. friction {:.2e}, "
+                     "rel. damping {:.2e}",
+                     dx, dw, rel(two.friction, one.friction), rel(two.damping, one.damping)));
+    CHECK(same);  // deterministic for a given thread count
+    CHECK(two.friction == again.friction);
+    CHECK(dx < 1e-9);  // the per-thread force sums differ from the serial ones by rounding only
+    CHECK(dw < 1e-6);
+    CHECK(rel(two.friction, one.friction) < 1e-6);
+    CHECK(rel(two.damping, one.damping) < 1e-6);
+    CHECK(one.contacts == two.contacts);
+#else
+    const ThreadRun a = settle_run(), b = settle_run();
+    CHECK(a.x == b.x);
+    WARN("built without OpenMP: only the repeatability of a serial run is checked");
+#endif
 }

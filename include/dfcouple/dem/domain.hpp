@@ -45,6 +45,10 @@
 #include <utility>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/contact.hpp"
 #include "dfcouple/core/error.hpp"
@@ -204,8 +208,15 @@ public:
         wall_law_ = p;
     }
 
-    void set_velocity(std::size_t b, const Vec2& v) { bodies_.v.at(b) = v; }
-    void set_spin(std::size_t b, real omega) { bodies_.omega.at(b) = omega; }
+    /// The velocity at the next pass keeps its half-step offset from the stored one.
+    void set_velocity(std::size_t b, const Vec2& v) {
+        v_pass_.at(b) += v - bodies_.v.at(b);
+        bodies_.v[b] = v;
+    }
+    void set_spin(std::size_t b, real omega) {
+        w_pass_.at(b) += omega - bodies_.omega.at(b);
+        bodies_.omega[b] = omega;
+    }
 
     // --- DiscreteDomain -----------------------------------------------------------------
     [[nodiscard]] std::size_t wall_count() const noexcept { return walls_.size(); }
@@ -228,9 +239,14 @@ public:
             stiff_pass_ = true;
         }
         const std::size_t nb = bodies_.size();
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (nb >= parallel_min && !omp_in_parallel())
+#endif
         for (std::size_t b = 0; b < nb; ++b) {
-            v_pass_[b] = bodies_.v[b] + (0.5 * last_dt_) * acc_[b];
-            w_pass_[b] = bodies_.omega[b] + 0.5 * last_dt_ * alpha_[b];
+            if (!moved_) {  // a second pass without a step in between: nothing moved
+                du_[b] = Vec2::Zero();
+                dth_[b] = 0;
+            }
             bodies_.force[b] = bodies_.mass[b] * opt_.gravity;
             bodies_.torque[b] = 0;
             if (stiff_pass_) stiff_[b] = {};
@@ -242,8 +258,7 @@ public:
         pair_contacts();
         if (!bonds_.empty()) bond_pass();
         wall_contacts_pass();
-        x_last_ = bodies_.x;
-        th_last_ = bodies_.theta;
+        moved_ = false;
         walls_.last = walls_.now;
         ++passes_;
     }
@@ -265,50 +280,65 @@ public:
             }
         }
         const std::size_t nb = bodies_.size();
-        for (std::size_t b = 0; b < nb; ++b) {
-            Vec2 f = bodies_.force[b];
-            real t = bodies_.torque[b];
-            if constexpr (Damping::enabled) Damping::apply(damp_, f, t, bodies_.v[b], bodies_.omega[b]);
-            acc_[b] = f / bodies_.mass[b];
-            alpha_[b] = t / bodies_.inertia[b];
-            if constexpr (Damping::enabled) {
-                if (opt_.energy_accounts) {  // the damping force's work at the mid-step velocity v(t)
-                    const Vec2 vm = bodies_.v[b] + (0.5 * dt) * acc_[b];
-                    const real wm = bodies_.omega[b] + 0.5 * dt * alpha_[b];
-                    energy_.local_damping -= ((f - bodies_.force[b]).dot(vm) + (t - bodies_.torque[b]) * wm) * dt;
+        const bool discs = discs_ && !dirty_;
+        std::size_t bad = nb;
+        int why = 0;
+#ifdef _OPENMP
+        const int nt = omp_get_max_threads();
+        if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
+            // bodies in static chunks; the damping work summed per thread, then in thread order
+            thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
+            std::vector<std::size_t> first(static_cast<std::size_t>(nt), nb);
+            std::vector<int> code(static_cast<std::size_t>(nt), 0);
+            int team = 1;
+#pragma omp parallel num_threads(nt)
+            {
+                const auto t = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+                team = omp_get_num_threads();
+                real& ed = thread_energy_[t].local_damping;
+#pragma omp for schedule(static)
+                for (std::size_t b = 0; b < nb; ++b) {
+                    const int c = advance(b, dt, discs, ed);
+                    if (c != 0 && first[t] == nb) {
+                        first[t] = b;
+                        code[t] = c;
+                    }
                 }
             }
-            bodies_.v[b] += dt * acc_[b];
-            bodies_.omega[b] += dt * alpha_[b];
-            const Vec2 dx = dt * bodies_.v[b];
-            bodies_.x[b] += dx;
-            bodies_.theta[b] += dt * bodies_.omega[b];
-            // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
-            if (!std::isfinite(bodies_.x[b].x() + bodies_.x[b].y() + bodies_.v[b].x() + bodies_.v[b].y() +
-                               bodies_.omega[b] + bodies_.theta[b])) {
+            for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
+                energy_.local_damping += thread_energy_[t].local_damping;
+                if (first[t] < bad) {
+                    bad = first[t];
+                    why = code[t];
+                }
+            }
+        } else
+#endif
+        {
+            for (std::size_t b = 0; b < nb; ++b) {
+                why = advance(b, dt, discs, energy_.local_damping);
+                if (why != 0) {
+                    bad = b;
+                    break;
+                }
+            }
+        }
+        if (bad < nb) {
+            const std::size_t b = bad;
+            if (why == 1)
                 throw instability_error(fmt::format(
                     "dfcouple: dem::Domain body {} has a non-finite state at step {} (t = {:.6g} s, dt = {:.6g} s): "
                     "the run is unstable; reduce dt (critical_dt estimate {:.6g} s)",
                     b, steps_, time_, dt, critical_dt()));
-            }
-            if (dx.squaredNorm() > bodies_.radius[b] * bodies_.radius[b]) {
-                throw instability_error(fmt::format(
-                    "dfcouple: dem::Domain body {} moved {:.6g} m in one step, more than its radius {:.6g} m, at step "
-                    "{} (t = {:.6g} s, dt = {:.6g} s, speed {:.6g} m/s): the run is unstable or the step too large "
-                    "(critical_dt estimate {:.6g} s)",
-                    b, dx.norm(), bodies_.radius[b], steps_, time_, dt, bodies_.v[b].norm(), critical_dt()));
-            }
-            const index_t p0 = bodies_.first_pebble[b], np = bodies_.pebble_count[b];
-            if (np == 1 && pebbles_.offset[p0].isZero(0)) {
-                pebbles_.x[p0] = bodies_.x[b];
-            } else {
-                const real c = std::cos(bodies_.theta[b]), s = std::sin(bodies_.theta[b]);
-                for (index_t p = p0; p < p0 + np; ++p) {
-                    const Vec2& o = pebbles_.offset[p];
-                    pebbles_.x[p] = bodies_.x[b] + Vec2(c * o.x() - s * o.y(), s * o.x() + c * o.y());
-                }
-            }
+            const Vec2 dx = dt * bodies_.v[b];
+            throw instability_error(fmt::format(
+                "dfcouple: dem::Domain body {} moved {:.6g} m in one step, more than its radius {:.6g} m, at step "
+                "{} (t = {:.6g} s, dt = {:.6g} s, speed {:.6g} m/s): the run is unstable or the step too large "
+                "(critical_dt estimate {:.6g} s)",
+                b, dx.norm(), bodies_.radius[b], steps_, time_, dt, bodies_.v[b].norm(), critical_dt()));
         }
+        moved_ = true;
         time_ += dt;
         last_dt_ = dt;
         ++steps_;
@@ -632,11 +662,12 @@ public:
         r.expect(static_cast<std::uint64_t>(sizeof(PairContact)), "sizeof(pair contact)");
         Domain tmp(*this);
         io(r, tmp);
+        tmp.update_discs();
         *this = std::move(tmp);
     }
 
 private:
-    static constexpr std::uint32_t state_version = 2;
+    static constexpr std::uint32_t state_version = 3;  // 3: du_/dth_, moved_; no acc_/alpha_
 
     /// One list of the members, for writing (W = StateWriter, D = const Domain) and
     /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
@@ -670,12 +701,10 @@ private:
         s.value(nw);
         if constexpr (!std::is_const_v<D>) d.walls_.contacts.resize(static_cast<std::size_t>(nw));
         for (auto& c : d.walls_.contacts) s.vector(c);
-        s.vector(d.x_last_);
-        s.vector(d.th_last_);
+        s.vector(d.du_);
+        s.vector(d.dth_);
         s.vector(d.stiff_);
-        s.vector(d.acc_);
         s.vector(d.v_pass_);
-        s.vector(d.alpha_);
         s.vector(d.w_pass_);
         s.vector(d.p_at_build_);
         s.vector(d.pp_);
@@ -692,10 +721,13 @@ private:
         s.value(d.steps_);
         s.value(d.passes_);
         s.value(d.builds_);
+        s.value(d.moved_);
     }
 
 
     static constexpr index_t no_pair = std::numeric_limits<index_t>::max();
+    /// Fewer pairs or bodies than this run serially: a parallel region costs more.
+    static constexpr std::size_t parallel_min = 2048;
     static constexpr bool has_shear_state = requires(law_state s) {
         { s.shear } -> std::convertible_to<real>;
     };
@@ -743,20 +775,84 @@ private:
     }
 
     void grow_body_arrays() {
-        x_last_.push_back(bodies_.x.back());
-        th_last_.push_back(bodies_.theta.back());
+        du_.push_back(Vec2::Zero());
+        dth_.push_back(0);
         stiff_.emplace_back();
-        acc_.push_back(Vec2::Zero());
-        alpha_.push_back(0);
         v_pass_.push_back(bodies_.v.back());
         w_pass_.push_back(bodies_.omega.back());
+    }
+
+    /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
+    /// longer than its radius (the body's pebbles are then not updated). ed: damping work.
+    int advance(std::size_t b, real dt, bool discs, real& ed) noexcept {
+        Vec2 f = bodies_.force[b];
+        real t = bodies_.torque[b];
+        if constexpr (Damping::enabled) Damping::apply(damp_, f, t, bodies_.v[b], bodies_.omega[b]);
+        const Vec2 acc = f / bodies_.mass[b];
+        const real alpha = t / bodies_.inertia[b];
+        if constexpr (Damping::enabled) {
+            if (opt_.energy_accounts) {  // the damping force's work at the mid-step velocity v(t)
+                const Vec2 vm = bodies_.v[b] + (0.5 * dt) * acc;
+                const real wm = bodies_.omega[b] + 0.5 * dt * alpha;
+                ed -= ((f - bodies_.force[b]).dot(vm) + (t - bodies_.torque[b]) * wm) * dt;
+            }
+        } else {
+            (void)ed;
+        }
+        bodies_.v[b] += dt * acc;
+        bodies_.omega[b] += dt * alpha;
+        // the velocity at the next pass: half a step on with this step's acceleration
+        v_pass_[b] = bodies_.v[b] + (0.5 * dt) * acc;
+        w_pass_[b] = bodies_.omega[b] + 0.5 * dt * alpha;
+        const Vec2 dx = dt * bodies_.v[b];
+        const Vec2 x0 = bodies_.x[b];
+        const real th0 = bodies_.theta[b];
+        bodies_.x[b] = x0 + dx;
+        bodies_.theta[b] = th0 + dt * bodies_.omega[b];
+        if (moved_) {
+            du_[b] += bodies_.x[b] - x0;
+            dth_[b] += bodies_.theta[b] - th0;
+        } else {
+            du_[b] = bodies_.x[b] - x0;
+            dth_[b] = bodies_.theta[b] - th0;
+        }
+        // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
+        if (!std::isfinite(bodies_.x[b].x() + bodies_.x[b].y() + bodies_.v[b].x() + bodies_.v[b].y() +
+                           bodies_.omega[b] + bodies_.theta[b]))
+            return 1;
+        if (dx.squaredNorm() > bodies_.radius[b] * bodies_.radius[b]) return 2;
+        if (discs) {
+            pebbles_.x[b] = bodies_.x[b];
+            return 0;
+        }
+        const index_t p0 = bodies_.first_pebble[b], np = bodies_.pebble_count[b];
+        if (np == 1 && pebbles_.offset[p0].isZero(0)) {
+            pebbles_.x[p0] = bodies_.x[b];
+        } else {
+            const real c = std::cos(bodies_.theta[b]), s = std::sin(bodies_.theta[b]);
+            for (index_t p = p0; p < p0 + np; ++p) {
+                const Vec2& o = pebbles_.offset[p];
+                pebbles_.x[p] = bodies_.x[b] + Vec2(c * o.x() - s * o.y(), s * o.x() + c * o.y());
+            }
+        }
+        return 0;
+    }
+
+    void update_discs() noexcept {
+        discs_ = pebbles_.size() == bodies_.size();
+        for (std::size_t b = 0; discs_ && b < bodies_.size(); ++b)
+            discs_ = bodies_.first_pebble[b] == b && bodies_.pebble_count[b] == 1 && pebbles_.offset[b].isZero(0) &&
+                     pebbles_.radius[b] == bodies_.radius[b];
     }
 
     [[nodiscard]] bool needs_rebuild() const noexcept {
         const real half = 0.5 * skin_;
         real dp = 0;
-        for (std::size_t p = 0; p < pebbles_.size(); ++p)
-            dp = std::max(dp, (pebbles_.x[p] - p_at_build_[p]).squaredNorm());
+        const std::size_t np = pebbles_.size();
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) reduction(max : dp) if (np >= parallel_min && !omp_in_parallel())
+#endif
+        for (std::size_t p = 0; p < np; ++p) dp = std::max(dp, (pebbles_.x[p] - p_at_build_[p]).squaredNorm());
         dp = std::sqrt(dp);
         if (dp > half) return true;
         real dw = 0;
@@ -774,9 +870,13 @@ private:
             for (real r : pebbles_.radius) rmin = std::min(rmin, r);
             skin_ = std::isfinite(rmin) ? 0.5 * rmin : 0;
         }
+        update_discs();
         grid_.build(pebbles_, walls_, skin_, cand_pp_, cand_pw_);
         // carry the history of pairs that stay candidates (both lists sorted by key)
+        // one list kept between rebuilds: the new one is built to size, the old one and the
+        // candidates are released after the merge
         new_pp_.clear();
+        new_pp_.reserve(cand_pp_.size());
         std::size_t o = 0;
         for (const PairCandidate& c : cand_pp_) {
             const std::uint64_t key = pair_key(c.i, c.j);
@@ -787,7 +887,10 @@ private:
                 new_pp_.push_back(PairContact{c.i, c.j, law_state{}, 0, 0, shear_slot{}, false, false});
         }
         pp_.swap(new_pp_);
+        new_pp_ = {};
+        cand_pp_ = {};
         new_pw_.clear();
+        new_pw_.reserve(cand_pw_.size());
         o = 0;
         for (const WallCandidate& c : cand_pw_) {
             const std::uint64_t key = pair_key(c.pebble, c.wall);
@@ -798,6 +901,8 @@ private:
                 new_pw_.push_back(WallPair{c.pebble, c.wall, law_state{}, 0, 0, shear_slot{}, false, 0});
         }
         pw_.swap(new_pw_);
+        new_pw_ = {};
+        cand_pw_ = {};
         p_at_build_ = pebbles_.x;
         walls_.at_build = walls_.now;
         dirty_ = false;
@@ -838,7 +943,7 @@ private:
 
     /// Displacement of the material point at `arm` of body b since the last pass.
     [[nodiscard]] Vec2 point_displacement(index_t b, const Vec2& arm) const noexcept {
-        return (bodies_.x[b] - x_last_[b]) + cross(bodies_.theta[b] - th_last_[b], arm);
+        return du_[b] + cross(dth_[b], arm);
     }
     /// Velocity at the time of the pass of the material point at `arm` of body b.
     [[nodiscard]] Vec2 point_velocity(index_t b, const Vec2& arm) const noexcept {
@@ -921,7 +1026,7 @@ private:
         return 0.5 - gap / (opening * last_dt_);
     }
     /// Release correction of a pebble pair found apart at centre distance dist.
-    void pair_release(PairContact& c, const Vec2& d, real dist) noexcept {
+    void pair_release(PairContact& c, const Vec2& d, real dist, Vec2* F, real* T) const noexcept {
         const Vec2 n = d / dist;
         const real gap = dist - pebbles_.radius[c.i] - pebbles_.radius[c.j];
         Vec2 ai, aj;
@@ -929,13 +1034,20 @@ private:
         const real f = release_fraction(gap, k.velocity.dot(n));
         if (f == 0) return;
         const Vec2 j = f * jump_force(law_, c.s, k);
-        apply(pebbles_.body[c.i], ai, j, -1);
-        apply(pebbles_.body[c.j], aj, j, +1);
+        const index_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
+        F[bi] -= j;
+        T[bi] -= cross(ai, j);
+        F[bj] += j;
+        T[bj] += cross(aj, j);
     }
 
     /// Friction (slip) and dashpot dissipation of one law evaluation; shear_old is the
     /// state's shear force before it.
     void account(const law_params& p, real shear_old, const ContactKinematics& k, const ContactForce& cf) noexcept {
+        account(energy_, p, shear_old, k, cf);
+    }
+    static void account(EnergyAccounts& energy, const law_params& p, real shear_old, const ContactKinematics& k,
+                        const ContactForce& cf) noexcept {
         if constexpr (has_shear_state) {
             // the work the bodies do on the shear spring (trapezoid) minus the change of its
             // elastic energy; identically 0 on a step without slip
@@ -943,7 +1055,7 @@ private:
                 const real ks = shear_stiffness_of<Law>(p, k);
                 if (ks > 0) {
                     const real fs = cf.shear;
-                    energy_.friction += -0.5 * (shear_old + fs) * k.displacement.dot(perp(k.normal)) +
+                    energy.friction += -0.5 * (shear_old + fs) * k.displacement.dot(perp(k.normal)) +
                                         (shear_old * shear_old - fs * fs) / (2 * ks);
                 }
             }
@@ -953,7 +1065,7 @@ private:
         if constexpr (has_damping_param) {
             if (p.damping > 0) {
                 const real vn = k.velocity.dot(k.normal);
-                energy_.dashpot += 2 * p.damping * std::sqrt(Law::normal_stiffness(p, k) * k.mass) * vn * vn * k.dt;
+                energy.dashpot += 2 * p.damping * std::sqrt(Law::normal_stiffness(p, k) * k.mass) * vn * vn * k.dt;
             }
         }
     }
@@ -981,39 +1093,159 @@ private:
             return 0;
     }
 
-    void pair_contacts() noexcept {
-        for (PairContact& c : pp_) {
+    /// The pebble-pair pass. Serial, or with OpenMP on more than one thread (and not on a
+    /// stiffness-refreshing pass): the contact list is cut into one fixed chunk per thread,
+    /// each thread sums into its own force/torque buffer (thread 0 into the bodies'), and
+    /// the buffers are added per body in thread order. A run is thus deterministic for a
+    /// given thread count; different thread counts differ by the rounding of the sums.
+    void pair_contacts() {
+#ifdef _OPENMP
+        const int nt = omp_get_max_threads();
+        if (nt > 1 && !stiff_pass_ && pp_.size() >= parallel_min && !omp_in_parallel()) {
+            pair_contacts_parallel(nt);
+            return;
+        }
+#endif
+        pair_range(0, pp_.size(), bodies_.force.data(), bodies_.torque.data(), energy_, stiff_pass_);
+    }
+
+#ifdef _OPENMP
+    void pair_contacts_parallel(int nt) {
+        const std::size_t nb = bodies_.size(), nc = pp_.size();
+        const auto extra = static_cast<std::size_t>(nt - 1);
+        if (thread_force_.size() != extra * nb) {
+            thread_force_.resize(extra * nb);
+            thread_torque_.resize(extra * nb);
+        }
+        thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
+        int team = 1;
+#pragma omp parallel num_threads(nt)
+        {
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            const auto m = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+            team = static_cast<int>(m);
+            Vec2* F = bodies_.force.data();
+            real* T = bodies_.torque.data();
+            if (t > 0) {
+                F = thread_force_.data() + (t - 1) * nb;
+                T = thread_torque_.data() + (t - 1) * nb;
+                std::fill(F, F + nb, Vec2::Zero());
+                std::fill(T, T + nb, real(0));
+            }
+            pair_range(nc * t / m, nc * (t + 1) / m, F, T, thread_energy_[t], false);
+#pragma omp barrier
+#pragma omp for schedule(static)
+            for (std::size_t b = 0; b < nb; ++b)
+                for (std::size_t u = 1; u < m; ++u) {
+                    bodies_.force[b] += thread_force_[(u - 1) * nb + b];
+                    bodies_.torque[b] += thread_torque_[(u - 1) * nb + b];
+                }
+        }
+        for (int t = 0; t < team; ++t) {
+            const EnergyAccounts& e = thread_energy_[static_cast<std::size_t>(t)];
+            energy_.friction += e.friction;
+            energy_.dashpot += e.dashpot;
+        }
+    }
+#endif
+
+    void pair_range(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, bool stiff) noexcept {
+        if (discs_)
+            pair_range_impl<true>(c0, c1, F, T, E, stiff);
+        else
+            pair_range_impl<false>(c0, c1, F, T, E, stiff);
+    }
+
+    /// Contacts [c0, c1) of pp_; forces summed into F, T (per body). Discs = true: every
+    /// body is one pebble at its centre with the body's index, so positions and radii
+    /// are the bodies' and the arms lie along the normal.
+    template <bool Discs>
+    void pair_range_impl(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, bool stiff) noexcept {
+        // the arrays as local pointers: the force stores cannot then make the compiler
+        // reload the vectors' data pointers
+        const Vec2* X = Discs ? bodies_.x.data() : pebbles_.x.data();
+        const real* R = Discs ? bodies_.radius.data() : pebbles_.radius.data();
+        const Vec2* VP = v_pass_.data();
+        const real* WP = w_pass_.data();
+        const Vec2* DU = du_.data();
+        const real* DTH = dth_.data();
+        const real* M = bodies_.mass.data();
+        PairContact* P = pp_.data();
+        const law_params law = law_;
+        const real dt = last_dt_;
+        const bool timing = timing_on(), books = opt_.energy_accounts;
+        for (std::size_t q = c0; q < c1; ++q) {
+            PairContact& c = P[q];
             if (c.bonded) continue;
-            const Vec2 d = pebbles_.x[c.j] - pebbles_.x[c.i];
-            const real ri = pebbles_.radius[c.i], rj = pebbles_.radius[c.j];
+            const Vec2 d = X[c.j] - X[c.i];
+            const real ri = R[c.i], rj = R[c.j];
             const real reach = ri + rj;
             const real d2 = d.squaredNorm();
             if (d2 >= reach * reach || d2 <= 0) {
-                if (c.touching && d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2));
-                c.s = law_state{};
-                c.touching = false;
-                c.overlap = 0;
-                c.fn = 0;
-                set_shear_force(c, 0);
+                if (c.touching) {  // an open pair's record is all zero already
+                    if (d2 > 0 && timing) pair_release(c, d, std::sqrt(d2), F, T);
+                    c.s = law_state{};
+                    c.touching = false;
+                    c.overlap = 0;
+                    c.fn = 0;
+                    set_shear_force(c, 0);
+                }
                 continue;
             }
             const real dist = std::sqrt(d2);
             const Vec2 n = d / dist;
             const real overlap = reach - dist;
-            const index_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
+            index_t bi = 0, bj = 0;
             Vec2 ai, aj;
-            const ContactKinematics k = pair_kinematics(c.i, c.j, n, overlap, ai, aj);
-            const real shear_old = shear_of(c.s);
-            const ContactForce cf = Law::force(law_, c.s, k);
-            if (opt_.energy_accounts) account(law_, shear_old, k, cf);
-            Vec2 f = cf.force;
-            if (!c.touching && timing_on()) {
-                const real frac = onset_fraction(overlap, k);
-                if (frac != 0) f += frac * jump_force(law_, law_state{}, k);
+            ContactKinematics k;
+            real si = 0, sj = 0;  // discs: arms si n and -sj n
+            if constexpr (Discs) {
+                // arms along n, so the spins add along t = perp(n) only
+                bi = c.i;
+                bj = c.j;
+                si = ri - 0.5 * overlap;
+                sj = rj - 0.5 * overlap;
+                const real nx = n.x(), ny = n.y();
+                k.overlap = overlap;
+                k.normal = n;
+                const real wv = -(WP[bj] * sj + WP[bi] * si);
+                const Vec2 t(-ny, nx);
+                k.velocity = (VP[bj] - VP[bi]) + wv * t;
+                const real wd = -(DTH[bj] * sj + DTH[bi] * si);
+                k.displacement = (DU[bj] - DU[bi]) + wd * t;
+                const real mi = M[bi], mj = M[bj];
+                k.mass = mi * mj / (mi + mj);
+                k.radius = ri * rj / reach;
+                k.dt = dt;
+            } else {
+                bi = pebbles_.body[c.i];
+                bj = pebbles_.body[c.j];
+                k = pair_kinematics(c.i, c.j, n, overlap, ai, aj);
             }
-            apply(bi, ai, f, -1);
-            apply(bj, aj, f, +1);
-            if (stiff_pass_) {
+            const real shear_old = shear_of(c.s);
+            const ContactForce cf = Law::force(law, c.s, k);
+            if (books) account(E, law, shear_old, k, cf);
+            Vec2 f = cf.force;
+            if (!c.touching && timing) {
+                const real frac = onset_fraction(overlap, k);
+                if (frac != 0) f += frac * jump_force(law, law_state{}, k);
+            }
+            F[bi] -= f;
+            F[bj] += f;
+            if constexpr (Discs) {
+                const real cn = n.x() * f.y() - n.y() * f.x();  // cross(n, f)
+                T[bi] -= si * cn;
+                T[bj] -= sj * cn;
+                if (stiff) {
+                    ai = si * n;
+                    aj = -sj * n;
+                }
+            } else {
+                T[bi] -= cross(ai, f);
+                T[bj] += cross(aj, f);
+            }
+            if (stiff) {
                 const real kn = Law::normal_stiffness(law_, k), ks = shear_stiffness_of<Law>(law_, k);
                 stiff_[bi].add(kn, ks, n, ai, 2);
                 stiff_[bj].add(kn, ks, n, aj, 2);
@@ -1257,11 +1489,12 @@ private:
     BodyArrays bodies_;
     PebbleArrays pebbles_;
     WallArrays walls_;
-    std::vector<Vec2> x_last_;
-    std::vector<real> th_last_;
+    std::vector<Vec2> du_;   ///< displacement since the last pass (integrate() adds, a pass consumes)
+    std::vector<real> dth_;  ///< rotation since the last pass
+    bool moved_ = false;     ///< integrate() ran since the last pass
     std::vector<BodyStiffness> stiff_;
-    std::vector<Vec2> acc_, v_pass_;     ///< last step's acceleration; velocity at the pass
-    std::vector<real> alpha_, w_pass_;
+    std::vector<Vec2> v_pass_;  ///< velocity at the next pass: v + dt/2 (last step's acceleration)
+    std::vector<real> w_pass_;
     std::vector<Vec2> p_at_build_;
     std::vector<PairContact> pp_, new_pp_;
     std::vector<WallPair> pw_, new_pw_;
@@ -1272,6 +1505,10 @@ private:
     EnergyAccounts energy_;
     std::size_t broken_tension_ = 0, broken_shear_ = 0;
     CellGrid grid_;
+    bool discs_ = false;  ///< every body is one pebble at its centre, pebble index = body index (rebuild())
+    std::vector<Vec2> thread_force_;    ///< OpenMP pair pass: force buffers of threads 1.. (scratch)
+    std::vector<real> thread_torque_;
+    std::vector<EnergyAccounts> thread_energy_;
     bool dirty_ = true;
     bool stiff_pass_ = true;  ///< the last pass refreshed the stiffness sums (stiff_)
     real skin_ = 0;
