@@ -18,7 +18,8 @@
 // DFCOUPLE_DENSE_N (a comma-free single N to run alone, e.g. for profiling),
 // DFCOUPLE_DENSE_NO_LAMMPS=1 (our side only), DFCOUPLE_DENSE_REPEAT (default 1: runs of
 // each code per N, the fastest loop reported; the end state is the same in every run).
-// The Domain has no OpenMP loops yet, so only the single-thread run is made.
+// OMP_NUM_THREADS sets our side's threads (the record's "threads"; dem::Domain's pair
+// pass and body loops use OpenMP); LAMMPS runs serial (one MPI rank) in every case.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -105,6 +106,7 @@ EndState run_dfcouple(const fs::path& data, long steps) {
         d.add_wall(Vec2(0, -0.1), Vec2(0, top));  // x = 0
         d.add_wall(Vec2(w, -0.1), Vec2(w, top));  // x = W
         d.add_wall(Vec2(-0.1, 0), Vec2(w + 0.1, 0));  // floor
+        d.reserve(in.discs.size());
         for (const dem::LammpsDisc& a : in.discs) d.add_disc(a.x, a.radius, rho, a.v, a.omega);
     }
     d.compute_forces();  // the first build outside the loop, as LAMMPS's setup
@@ -194,7 +196,7 @@ bench::Record make_record(const char* code, long n, long steps, const EndState& 
                          .case_name = fmt::format("dense2d_{}", n),
                          .n = n,
                          .steps = steps,
-                         .threads = 1,
+                         .threads = std::string(code) == "lammps" ? 1 : bench::env_threads(),
                          .loop_s = e.loop_s,
                          .wall_s = e.wall_s};
 }
@@ -225,10 +227,7 @@ int main() try {
     if (const char* s = std::getenv("DFCOUPLE_DENSE_N"); s && *s) sizes = {std::stol(s)};
     const bool with_lammps = env_or("DFCOUPLE_DENSE_NO_LAMMPS", "0") != "1";
     const int repeats = std::max(1, std::stoi(env_or("DFCOUPLE_DENSE_REPEAT", "1")));
-    if (bench::env_threads() > 1)
-        bench::note("bench_dem_dense: OMP_NUM_THREADS = {}, but dem::Domain has no OpenMP loops yet: single-thread "
-                    "runs only\n",
-                    bench::env_threads());
+    bench::note("bench_dem_dense: dfcouple on {} thread(s) (OMP_NUM_THREADS), LAMMPS serial\n", bench::env_threads());
 
     std::optional<double> ratio40;
     bool all_agree = true;

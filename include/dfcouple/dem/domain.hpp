@@ -152,6 +152,24 @@ public:
     }
 
     // --- building ---------------------------------------------------------------------
+    /// Room for `bodies` bodies of `pebbles` pebbles in all (0: one per body) without
+    /// regrowing the per-body arrays: a large assembly then holds no spare capacity.
+    void reserve(std::size_t bodies, std::size_t pebbles = 0) {
+        if (pebbles == 0) pebbles = bodies;
+        for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force, &du_, &v_pass_}) v->reserve(bodies);
+        for (auto* v : {&bodies_.omega, &bodies_.theta, &bodies_.radius, &bodies_.mass, &bodies_.inertia,
+                        &bodies_.torque, &dth_, &w_pass_})
+            v->reserve(bodies);
+        bodies_.first_pebble.reserve(bodies);
+        bodies_.pebble_count.reserve(bodies);
+        stiff_.reserve(bodies);
+        pebbles_.x.reserve(pebbles);
+        pebbles_.offset.reserve(pebbles);
+        pebbles_.radius.reserve(pebbles);
+        pebbles_.body.reserve(pebbles);
+        p_at_build_.reserve(pebbles);
+    }
+
     /// A disc of radius r and density rho (kg/m^3) centred at x; returns its body index.
     std::size_t add_disc(const Vec2& x, real radius, real density, const Vec2& v = Vec2::Zero(), real omega = 0) {
         require_positive("dem::Domain disc radius", radius);
@@ -239,10 +257,7 @@ public:
             stiff_pass_ = true;
         }
         const std::size_t nb = bodies_.size();
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (nb >= parallel_min && !omp_in_parallel())
-#endif
-        for (std::size_t b = 0; b < nb; ++b) {
+        for (std::size_t b = 0; b < nb; ++b) {  // serial: a few stores per body, cheaper than a parallel region
             if (!moved_) {  // a second pass without a step in between: nothing moved
                 du_[b] = Vec2::Zero();
                 dth_[b] = 0;
@@ -281,6 +296,8 @@ public:
         }
         const std::size_t nb = bodies_.size();
         const bool discs = discs_ && !dirty_;
+        const BodyPointers h = body_pointers();
+        real moved2 = 0;  // largest squared pebble displacement since the neighbour build
         std::size_t bad = nb;
         int why = 0;
 #ifdef _OPENMP
@@ -290,6 +307,7 @@ public:
             thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
             std::vector<std::size_t> first(static_cast<std::size_t>(nt), nb);
             std::vector<int> code(static_cast<std::size_t>(nt), 0);
+            std::vector<real> moved(static_cast<std::size_t>(nt), 0);
             int team = 1;
 #pragma omp parallel num_threads(nt)
             {
@@ -297,9 +315,10 @@ public:
 #pragma omp single
                 team = omp_get_num_threads();
                 real& ed = thread_energy_[t].local_damping;
+                real& d2 = moved[t];
 #pragma omp for schedule(static)
                 for (std::size_t b = 0; b < nb; ++b) {
-                    const int c = advance(b, dt, discs, ed);
+                    const int c = advance(h, b, dt, discs, ed, d2);
                     if (c != 0 && first[t] == nb) {
                         first[t] = b;
                         code[t] = c;
@@ -308,6 +327,7 @@ public:
             }
             for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
                 energy_.local_damping += thread_energy_[t].local_damping;
+                moved2 = std::max(moved2, moved[t]);
                 if (first[t] < bad) {
                     bad = first[t];
                     why = code[t];
@@ -317,7 +337,7 @@ public:
 #endif
         {
             for (std::size_t b = 0; b < nb; ++b) {
-                why = advance(b, dt, discs, energy_.local_damping);
+                why = advance(h, b, dt, discs, energy_.local_damping, moved2);
                 if (why != 0) {
                     bad = b;
                     break;
@@ -339,6 +359,7 @@ public:
                 b, dx.norm(), bodies_.radius[b], steps_, time_, dt, bodies_.v[b].norm(), critical_dt()));
         }
         moved_ = true;
+        max_moved2_ = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
         time_ += dt;
         last_dt_ = dt;
         ++steps_;
@@ -422,8 +443,8 @@ public:
     [[nodiscard]] real strain_energy() const noexcept {
         real e = 0;
         if constexpr (requires(const law_state& s) { { Law::energy(law_, s, real(0)) } -> std::convertible_to<real>; }) {
-            for (const PairContact& c : pp_)
-                if (c.touching) e += Law::energy(law_, c.s, c.overlap);
+            for (std::size_t q = 0; q < pp_.size(); ++q)
+                if (ppf_[q] == touching_bit) e += Law::energy(law_, pp_[q].s, pair_overlap(pp_[q]));
             for (const WallPair& c : pw_)
                 if (c.touching) e += Law::energy(wall_law_, c.s, c.overlap);
         }
@@ -439,7 +460,7 @@ public:
     /// Pebble-pebble contacts of the last pass (bodies in contact at two pebble pairs count twice).
     [[nodiscard]] std::size_t contact_count() const noexcept {
         std::size_t n = 0;
-        for (const PairContact& c : pp_) n += c.touching && !c.bonded ? 1 : 0;
+        for (const std::uint8_t f : ppf_) n += f == touching_bit ? 1 : 0;
         return n;
     }
     /// Pebble-wall contacts of the last pass (after the one-per-vertex rule).
@@ -500,8 +521,9 @@ public:
             fail_input("dem::Domain bond_touching gap", gap, fmt::format("must be <= the neighbour skin {:.6g} m", skin_));
         std::size_t added = 0;
         std::vector<Bond> fresh;
-        for (const PairContact& c : pp_) {
-            if (c.bonded) continue;
+        for (std::size_t q = 0; q < pp_.size(); ++q) {
+            const PairContact& c = pp_[q];
+            if (ppf_[q] & bonded_bit) continue;
             const real dist = (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
             if (dist - pebbles_.radius[c.i] - pebbles_.radius[c.j] > gap) continue;
             const std::size_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
@@ -563,8 +585,8 @@ public:
             ci.bonded = bonded;
             f(static_cast<const ContactInfo&>(ci));
         };
-        for (const PairContact& c : pp_)
-            if (c.touching && !c.bonded) pair_info(c.i, c.j, c.fn, shear_force_of(c), false);
+        for (std::size_t q = 0; q < pp_.size(); ++q)
+            if (ppf_[q] == touching_bit) pair_info(pp_[q].i, pp_[q].j, pp_[q].fn, shear_force_of(pp_[q]), false);
         for (const Bond& b : bonds_) pair_info(b.i, b.j, b.fn, b.fs, true);
         for (const WallPair& c : pw_) {
             if (!c.touching) continue;
@@ -611,8 +633,8 @@ public:
                 st.max_overlap = std::max(st.max_overlap, overlap);
             }
         };
-        for (const PairContact& c : pp_)
-            if (c.touching && !c.bonded) add(c.fn, shear_force_of(c), c.overlap);
+        for (std::size_t q = 0; q < pp_.size(); ++q)
+            if (ppf_[q] == touching_bit) add(pp_[q].fn, shear_force_of(pp_[q]), pair_overlap(pp_[q]));
         for (const Bond& b : bonds_) add(b.fn, b.fs, b.overlap);
         for (const WallPair& c : pw_)
             if (c.touching) add(c.fn, shear_force_of(c), c.overlap);
@@ -708,6 +730,7 @@ private:
         s.vector(d.w_pass_);
         s.vector(d.p_at_build_);
         s.vector(d.pp_);
+        s.vector(d.ppf_);
         s.vector(d.pw_);
         s.vector(d.bonds_);
         s.value(d.energy_);
@@ -722,6 +745,7 @@ private:
         s.value(d.passes_);
         s.value(d.builds_);
         s.value(d.moved_);
+        s.value(d.max_moved2_);
     }
 
 
@@ -736,15 +760,20 @@ private:
     struct NoSlot {};
     using shear_slot = std::conditional_t<has_shear_state, NoSlot, real>;
 
+    /// A candidate pebble pair: no padding for the common laws (24 bytes with a shear
+    /// state); its flags are in ppf_ (touching_bit, bonded_bit), its overlap is
+    /// recomputed from the positions where it is reported.
     struct PairContact {
         index_t i = 0, j = 0;  ///< pebbles, i < j
         law_state s{};
-        real overlap = 0;
         real fn = 0;           ///< F^[C] . n of the last pass (0 when not touching)
         [[no_unique_address]] shear_slot fs{};  ///< F^[C] . perp(n), for laws without state.shear
-        bool touching = false;
-        bool bonded = false;   ///< an intact bond holds this pair: the bond pass evaluates it
     };
+    static constexpr std::uint8_t touching_bit = 1;  ///< in contact at the last pass
+    static constexpr std::uint8_t bonded_bit = 2;    ///< an intact bond holds the pair: the bond pass evaluates it
+    [[nodiscard]] real pair_overlap(const PairContact& c) const noexcept {
+        return pebbles_.radius[c.i] + pebbles_.radius[c.j] - (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
+    }
     struct WallPair {
         index_t pebble = 0, wall = 0;
         law_state s{};
@@ -784,57 +813,82 @@ private:
 
     /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
     /// longer than its radius (the body's pebbles are then not updated). ed: damping work.
-    int advance(std::size_t b, real dt, bool discs, real& ed) noexcept {
-        Vec2 f = bodies_.force[b];
-        real t = bodies_.torque[b];
-        if constexpr (Damping::enabled) Damping::apply(damp_, f, t, bodies_.v[b], bodies_.omega[b]);
-        const Vec2 acc = f / bodies_.mass[b];
-        const real alpha = t / bodies_.inertia[b];
+    /// The body arrays integrate() touches, as plain pointers: vectorised stores may
+    /// alias anything, so the vectors' data pointers would be reloaded after each.
+    struct BodyPointers {
+        Vec2 *x, *v, *du, *vp, *px;
+        real *omega, *theta, *dth, *wp;
+        const Vec2* force;
+        const real *torque, *mass, *inertia, *radius;
+        const Vec2* at_build;  ///< pebble positions at the neighbour build; nullptr when out of date
+    };
+    [[nodiscard]] BodyPointers body_pointers() noexcept {
+        return {bodies_.x.data(),     bodies_.v.data(),     du_.data(),          v_pass_.data(),
+                pebbles_.x.data(),    bodies_.omega.data(), bodies_.theta.data(), dth_.data(),
+                w_pass_.data(),       bodies_.force.data(), bodies_.torque.data(), bodies_.mass.data(),
+                bodies_.inertia.data(), bodies_.radius.data(),
+                p_at_build_.size() == pebbles_.size() ? p_at_build_.data() : nullptr};
+    }
+
+    /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
+    /// longer than its radius (the body's pebbles are then not updated). ed: damping work;
+    /// d2: the largest squared pebble displacement since the neighbour build so far.
+    int advance(const BodyPointers& h, std::size_t b, real dt, bool discs, real& ed, real& d2) noexcept {
+        Vec2 f = h.force[b];
+        real t = h.torque[b];
+        if constexpr (Damping::enabled) Damping::apply(damp_, f, t, h.v[b], h.omega[b]);
+        const Vec2 acc = f / h.mass[b];
+        const real alpha = t / h.inertia[b];
         if constexpr (Damping::enabled) {
             if (opt_.energy_accounts) {  // the damping force's work at the mid-step velocity v(t)
-                const Vec2 vm = bodies_.v[b] + (0.5 * dt) * acc;
-                const real wm = bodies_.omega[b] + 0.5 * dt * alpha;
-                ed -= ((f - bodies_.force[b]).dot(vm) + (t - bodies_.torque[b]) * wm) * dt;
+                const Vec2 vm = h.v[b] + (0.5 * dt) * acc;
+                const real wm = h.omega[b] + 0.5 * dt * alpha;
+                ed -= ((f - h.force[b]).dot(vm) + (t - h.torque[b]) * wm) * dt;
             }
         } else {
             (void)ed;
         }
-        bodies_.v[b] += dt * acc;
-        bodies_.omega[b] += dt * alpha;
+        const Vec2 v = h.v[b] + dt * acc;
+        const real w = h.omega[b] + dt * alpha;
+        h.v[b] = v;
+        h.omega[b] = w;
         // the velocity at the next pass: half a step on with this step's acceleration
-        v_pass_[b] = bodies_.v[b] + (0.5 * dt) * acc;
-        w_pass_[b] = bodies_.omega[b] + 0.5 * dt * alpha;
-        const Vec2 dx = dt * bodies_.v[b];
-        const Vec2 x0 = bodies_.x[b];
-        const real th0 = bodies_.theta[b];
-        bodies_.x[b] = x0 + dx;
-        bodies_.theta[b] = th0 + dt * bodies_.omega[b];
+        h.vp[b] = v + (0.5 * dt) * acc;
+        h.wp[b] = w + 0.5 * dt * alpha;
+        const Vec2 dx = dt * v;
+        const Vec2 x0 = h.x[b];
+        const real th0 = h.theta[b];
+        const Vec2 x = x0 + dx;
+        const real th = th0 + dt * w;
+        h.x[b] = x;
+        h.theta[b] = th;
         if (moved_) {
-            du_[b] += bodies_.x[b] - x0;
-            dth_[b] += bodies_.theta[b] - th0;
+            h.du[b] += x - x0;
+            h.dth[b] += th - th0;
         } else {
-            du_[b] = bodies_.x[b] - x0;
-            dth_[b] = bodies_.theta[b] - th0;
+            h.du[b] = x - x0;
+            h.dth[b] = th - th0;
         }
         // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
-        if (!std::isfinite(bodies_.x[b].x() + bodies_.x[b].y() + bodies_.v[b].x() + bodies_.v[b].y() +
-                           bodies_.omega[b] + bodies_.theta[b]))
-            return 1;
-        if (dx.squaredNorm() > bodies_.radius[b] * bodies_.radius[b]) return 2;
+        if (!std::isfinite(x.x() + x.y() + v.x() + v.y() + w + th)) return 1;
+        if (dx.squaredNorm() > h.radius[b] * h.radius[b]) return 2;
         if (discs) {
-            pebbles_.x[b] = bodies_.x[b];
+            h.px[b] = x;
+            if (h.at_build) d2 = std::max(d2, (x - h.at_build[b]).squaredNorm());
             return 0;
         }
         const index_t p0 = bodies_.first_pebble[b], np = bodies_.pebble_count[b];
         if (np == 1 && pebbles_.offset[p0].isZero(0)) {
-            pebbles_.x[p0] = bodies_.x[b];
+            h.px[p0] = x;
         } else {
-            const real c = std::cos(bodies_.theta[b]), s = std::sin(bodies_.theta[b]);
+            const real c = std::cos(th), s = std::sin(th);
             for (index_t p = p0; p < p0 + np; ++p) {
                 const Vec2& o = pebbles_.offset[p];
-                pebbles_.x[p] = bodies_.x[b] + Vec2(c * o.x() - s * o.y(), s * o.x() + c * o.y());
+                h.px[p] = x + Vec2(c * o.x() - s * o.y(), s * o.x() + c * o.y());
             }
         }
+        if (h.at_build)
+            for (index_t p = p0; p < p0 + np; ++p) d2 = std::max(d2, (h.px[p] - h.at_build[p]).squaredNorm());
         return 0;
     }
 
@@ -847,12 +901,13 @@ private:
 
     [[nodiscard]] bool needs_rebuild() const noexcept {
         const real half = 0.5 * skin_;
-        real dp = 0;
-        const std::size_t np = pebbles_.size();
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) reduction(max : dp) if (np >= parallel_min && !omp_in_parallel())
-#endif
-        for (std::size_t p = 0; p < np; ++p) dp = std::max(dp, (pebbles_.x[p] - p_at_build_[p]).squaredNorm());
+        // integrate() found the largest displacement since the build while moving the pebbles
+        real dp = max_moved2_;
+        if (!(dp < std::numeric_limits<real>::infinity())) {
+            dp = 0;
+            for (std::size_t p = 0; p < pebbles_.size(); ++p)
+                dp = std::max(dp, (pebbles_.x[p] - p_at_build_[p]).squaredNorm());
+        }
         dp = std::sqrt(dp);
         if (dp > half) return true;
         real dw = 0;
@@ -871,23 +926,42 @@ private:
             skin_ = std::isfinite(rmin) ? 0.5 * rmin : 0;
         }
         update_discs();
+        // only touching pairs carry history: keep those alone (in place) before the new list is
+        // built, so the old list, the candidates and the new list are not all held at once
+        std::size_t kept = 0;
+        for (std::size_t q = 0; q < pp_.size(); ++q)
+            if (ppf_[q] & touching_bit) {
+                pp_[kept] = pp_[q];
+                ppf_[kept++] = ppf_[q];
+            }
+        pp_.resize(kept);
+        ppf_.resize(kept);
+        pp_.shrink_to_fit();
+        ppf_.shrink_to_fit();
         grid_.build(pebbles_, walls_, skin_, cand_pp_, cand_pw_);
         // carry the history of pairs that stay candidates (both lists sorted by key)
         // one list kept between rebuilds: the new one is built to size, the old one and the
         // candidates are released after the merge
-        new_pp_.clear();
-        new_pp_.reserve(cand_pp_.size());
+        std::vector<PairContact> fresh;
+        std::vector<std::uint8_t> fresh_flags;
+        fresh.reserve(cand_pp_.size());
+        fresh_flags.reserve(cand_pp_.size());
         std::size_t o = 0;
         for (const PairCandidate& c : cand_pp_) {
             const std::uint64_t key = pair_key(c.i, c.j);
             while (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) < key) ++o;
-            if (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) == key)
-                new_pp_.push_back(pp_[o]);
-            else
-                new_pp_.push_back(PairContact{c.i, c.j, law_state{}, 0, 0, shear_slot{}, false, false});
+            if (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) == key) {
+                fresh.push_back(pp_[o]);
+                fresh_flags.push_back(ppf_[o]);
+            } else {
+                fresh.push_back(PairContact{c.i, c.j, law_state{}, 0, shear_slot{}});
+                fresh_flags.push_back(0);
+            }
         }
-        pp_.swap(new_pp_);
-        new_pp_ = {};
+        pp_.swap(fresh);
+        ppf_.swap(fresh_flags);
+        fresh = {};
+        fresh_flags = {};
         cand_pp_ = {};
         new_pw_.clear();
         new_pw_.reserve(cand_pw_.size());
@@ -904,6 +978,7 @@ private:
         new_pw_ = {};
         cand_pw_ = {};
         p_at_build_ = pebbles_.x;
+        max_moved2_ = 0;
         walls_.at_build = walls_.now;
         dirty_ = false;
         ++builds_;
@@ -921,15 +996,14 @@ private:
 
     /// After a rebuild: every intact bond finds its candidate pair, which the pair pass skips.
     void map_bonds() noexcept {
-        for (PairContact& c : pp_) c.bonded = false;
+        for (std::uint8_t& f : ppf_) f = static_cast<std::uint8_t>(f & ~bonded_bit);
         for (Bond& b : bonds_) {
             b.pair = find_pair(b.i, b.j);
             if (b.pair == no_pair) continue;
             PairContact& c = pp_[b.pair];
-            c.bonded = true;
+            ppf_[b.pair] = bonded_bit;
             c.s = law_state{};
-            c.touching = false;
-            c.overlap = c.fn = 0;
+            c.fn = 0;
             set_shear_force(c, 0);
         }
     }
@@ -971,7 +1045,7 @@ private:
         b.overlap = pebbles_.radius[i] + pebbles_.radius[j] - dist;
         if (!dirty_) {  // a touching pair hands its shear force to the bond
             const index_t k = find_pair(i, j);
-            if (k != no_pair && pp_[k].touching) b.fs = shear_force_of(pp_[k]);
+            if (k != no_pair && (ppf_[k] & touching_bit)) b.fs = shear_force_of(pp_[k]);
         }
         return b;
     }
@@ -1172,22 +1246,23 @@ private:
         const real* DTH = dth_.data();
         const real* M = bodies_.mass.data();
         PairContact* P = pp_.data();
+        std::uint8_t* FL = ppf_.data();
         const law_params law = law_;
         const real dt = last_dt_;
         const bool timing = timing_on(), books = opt_.energy_accounts;
         for (std::size_t q = c0; q < c1; ++q) {
             PairContact& c = P[q];
-            if (c.bonded) continue;
+            const std::uint8_t flags = FL[q];
+            if (flags & bonded_bit) continue;
             const Vec2 d = X[c.j] - X[c.i];
             const real ri = R[c.i], rj = R[c.j];
             const real reach = ri + rj;
             const real d2 = d.squaredNorm();
             if (d2 >= reach * reach || d2 <= 0) {
-                if (c.touching) {  // an open pair's record is all zero already
+                if (flags & touching_bit) {  // an open pair's record is all zero already
                     if (d2 > 0 && timing) pair_release(c, d, std::sqrt(d2), F, T);
                     c.s = law_state{};
-                    c.touching = false;
-                    c.overlap = 0;
+                    FL[q] = 0;
                     c.fn = 0;
                     set_shear_force(c, 0);
                 }
@@ -1227,7 +1302,7 @@ private:
             const ContactForce cf = Law::force(law, c.s, k);
             if (books) account(E, law, shear_old, k, cf);
             Vec2 f = cf.force;
-            if (!c.touching && timing) {
+            if (!(flags & touching_bit) && timing) {
                 const real frac = onset_fraction(overlap, k);
                 if (frac != 0) f += frac * jump_force(law, law_state{}, k);
             }
@@ -1250,8 +1325,7 @@ private:
                 stiff_[bi].add(kn, ks, n, ai, 2);
                 stiff_[bj].add(kn, ks, n, aj, 2);
             }
-            c.touching = true;
-            c.overlap = overlap;
+            FL[q] = touching_bit;
             c.fn = cf.normal;
             set_shear_force(c, cf.shear);
         }
@@ -1335,10 +1409,8 @@ private:
             if (opt_.energy_accounts) energy_.bond_breakage += std::max(real(0), e_bond - e_after);
             if (b.pair != no_pair) {
                 PairContact& c = pp_[b.pair];
-                c.bonded = false;
+                ppf_[b.pair] = overlap > 0 ? touching_bit : 0;
                 c.s = s;
-                c.touching = overlap > 0;
-                c.overlap = overlap > 0 ? overlap : 0;
                 c.fn = cf.normal;
                 set_shear_force(c, cf.shear);
             }
@@ -1492,11 +1564,14 @@ private:
     std::vector<Vec2> du_;   ///< displacement since the last pass (integrate() adds, a pass consumes)
     std::vector<real> dth_;  ///< rotation since the last pass
     bool moved_ = false;     ///< integrate() ran since the last pass
+    /// max |pebble x - x at the build|^2 after the last integrate(); +inf: not known (recompute)
+    real max_moved2_ = std::numeric_limits<real>::infinity();
     std::vector<BodyStiffness> stiff_;
     std::vector<Vec2> v_pass_;  ///< velocity at the next pass: v + dt/2 (last step's acceleration)
     std::vector<real> w_pass_;
     std::vector<Vec2> p_at_build_;
-    std::vector<PairContact> pp_, new_pp_;
+    std::vector<PairContact> pp_;
+    std::vector<std::uint8_t> ppf_;  ///< flags of pp_ (touching_bit, bonded_bit)
     std::vector<WallPair> pw_, new_pw_;
     std::vector<PairCandidate> cand_pp_;
     std::vector<WallCandidate> cand_pw_;

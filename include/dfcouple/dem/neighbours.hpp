@@ -126,6 +126,11 @@ public:
         std::sort(walls.begin(), walls.end(), [](const WallCandidate& a, const WallCandidate& b) {
             return pair_key(a.pebble, a.wall) < pair_key(b.pebble, b.wall);
         });
+        // the cell index is scratch between builds: released, not kept
+        start_ = {};
+        fill_ = {};
+        cell_ = {};
+        order_ = {};
     }
 
     [[nodiscard]] real cell_size() const noexcept { return h_; }
