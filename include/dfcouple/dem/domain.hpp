@@ -33,6 +33,10 @@
 //   work), contact_statistics(), unbalanced_force_ratio().
 // - save() / restore(): the whole state to a binary file (state.hpp); a restored run
 //   continues bit-identically.
+// - Speed (docs/dem.md, "Where the time goes"): a fast path for bodies that are single
+//   discs at their centre, a compact pair list, and OpenMP (when built with it) over the
+//   pair pass (per-thread force buffers added in thread order) and the body loop of
+//   integrate(): deterministic for a given thread count.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
