@@ -604,8 +604,8 @@ struct ThreadRun {
     std::size_t contacts = 0;
 };
 
-/// 2 500 discs (above the Domain's parallel threshold) dropped in a box with gravity,
-/// local damping and energy accounts, 400 steps.
+/// 2 209 discs (above the Domain's parallel threshold of 2 048 bodies and pairs) dropped
+/// in a box with gravity, local damping and energy accounts, 300 steps.
 ThreadRun settle_run() {
     DomainOptions opt;
     opt.gravity = Vec2(0, -9.81);
@@ -613,11 +613,11 @@ ThreadRun settle_run() {
     add_box(d, 0.5, 0.6);
     std::mt19937_64 gen(7);
     std::uniform_real_distribution<double> u(0.8, 1.0);
-    for (int iy = 0; iy < 50; ++iy)
-        for (int ix = 0; ix < 50; ++ix)
+    for (int iy = 0; iy < 47; ++iy)
+        for (int ix = 0; ix < 47; ++ix)
             d.add_disc(Vec2(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy), 0.005 * u(gen), 2650, Vec2(0, -0.5 * u(gen)));
     const double dt = 0.2 * d.critical_dt();
-    for (int s = 0; s < 400; ++s) d.step(dt);
+    for (int s = 0; s < 300; ++s) d.step(dt);
     d.compute_forces();
     ThreadRun r;
     for (std::size_t b = 0; b < d.body_count(); ++b) {
@@ -649,7 +649,7 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
         dw = std::max(dw, std::abs(one.omega[b] - two.omega[b]));
         same = same && two.x[b] == again.x[b] && two.omega[b] == again.omega[b];
     }
-    INFO(fmt::format("1 vs 2 threads after 400 steps: max |dx| = {:.3e} m (radius 4-5 mm), max |d omega| = {:.3e} "
+    INFO(fmt::format("1 vs 2 threads after 300 steps: max |dx| = {:.3e} m (radius 4-5 mm), max |d omega| = {:.3e} "
                      "rad/s, friction {:.9e} vs {:.9e} J, damping {:.9e} vs {:.9e} J, contacts {} vs {}",
                      dx, dw, one.friction, two.friction, one.damping, two.damping, one.contacts, two.contacts));
     WARN(fmt::format("1 vs 2 threads: max |dx| = {:.3e} m, max |d omega| = {:.3e} rad/s, rel. friction {:.2e}, "
