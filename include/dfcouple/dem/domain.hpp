@@ -316,7 +316,7 @@ public:
 #pragma omp parallel num_threads(nt)
             {
                 const auto t = static_cast<std::size_t>(omp_get_thread_num());
-#pragma omp single
+#pragma omp single nowait
                 team = omp_get_num_threads();
                 real& ed = thread_energy_[t].local_damping;
                 real& d2 = moved[t];
@@ -1201,7 +1201,7 @@ private:
         {
             const auto t = static_cast<std::size_t>(omp_get_thread_num());
             const auto m = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single
+#pragma omp single nowait
             team = static_cast<int>(m);
             Vec2* F = bodies_.force.data();
             real* T = bodies_.torque.data();
