@@ -6,7 +6,8 @@
 // stepping loop alone in both (LAMMPS's "Loop time of T"). Cases dense2d_<N>, N = 10 000
 // and 40 000 (and 160 000 with DFCOUPLE_DENSE_160K=1). Per run one JSON line with the
 // standard fields plus peak memory (ru_maxrss; for LAMMPS the child's) and marginal bytes per disc
-// between sizes (and, ours only, the resident set at the end of the run), contacts
+// between sizes (and, ours only, the resident set at the end of the run and the bytes
+// dem::Domain::memory_bytes() reports per disc, held_bytes_per_disc), contacts
 // per disc 2 N_c / N (disc-disc contacts with overlap > 0) and the end state (centre-of-
 // mass height, kinetic and rotational energy); then a ratio line per N, an agreement
 // line per N (contacts per disc within 3 %, centre-of-mass height within 0.1 %), and
@@ -59,6 +60,7 @@ struct EndState {
     double contacts_per_disc = 0, ycm = 0, ke = 0, erot = 0;
     double peak_bytes = 0;
     double rss_end_bytes = 0;  ///< resident set at the end of the run, the domain alive (ours only)
+    double held_bytes = 0;     ///< dem::Domain::memory_bytes() at the end (ours only)
     long builds = 0;
 };
 
@@ -128,6 +130,7 @@ EndState run_dfcouple(const fs::path& data, long steps) {
     r.builds = static_cast<long>(d.neighbour_builds());
     r.peak_bytes = peak_bytes(RUSAGE_SELF);
     r.rss_end_bytes = rss_bytes();
+    r.held_bytes = static_cast<double>(d.memory_bytes());
     r.wall_s = wall.seconds();
     return r;
 }
@@ -209,6 +212,8 @@ void print_run(const bench::Record& rec, const EndState& e, std::optional<double
         .add("marginal_bytes_per_disc", marginal)
         .add("rss_end_bytes", e.rss_end_bytes > 0 ? std::optional<double>(e.rss_end_bytes) : std::nullopt)
         .add("marginal_end_bytes_per_disc", marginal_end)
+        .add("held_bytes_per_disc", e.held_bytes > 0 ? std::optional<double>(e.held_bytes / static_cast<double>(rec.n))
+                                                     : std::nullopt)
         .add("contacts_per_disc", e.contacts_per_disc)
         .add("ycm", e.ycm)
         .add("ke", e.ke)

@@ -160,13 +160,14 @@ public:
     /// regrowing the per-body arrays: a large assembly then holds no spare capacity.
     void reserve(std::size_t bodies, std::size_t pebbles = 0) {
         if (pebbles == 0) pebbles = bodies;
-        for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force, &du_, &v_pass_}) v->reserve(bodies);
+        for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force, &v_pass_}) v->reserve(bodies);
         for (auto* v : {&bodies_.omega, &bodies_.theta, &bodies_.radius, &bodies_.mass, &bodies_.inertia,
-                        &bodies_.torque, &dth_, &w_pass_})
+                        &bodies_.torque, &w_pass_})
             v->reserve(bodies);
         bodies_.first_pebble.reserve(bodies);
         bodies_.pebble_count.reserve(bodies);
         stiff_.reserve(bodies);
+        inverse_.reserve(bodies);
         pebbles_.x.reserve(pebbles);
         pebbles_.offset.reserve(pebbles);
         pebbles_.radius.reserve(pebbles);
@@ -230,13 +231,16 @@ public:
         wall_law_ = p;
     }
 
-    /// The velocity at the next pass keeps its half-step offset from the stored one.
+    /// The velocity at the next pass keeps its half-step offset from the stored one; the
+    /// displacement since the last pass stays the one the old velocity made.
     void set_velocity(std::size_t b, const Vec2& v) {
         v_pass_.at(b) += v - bodies_.v.at(b);
+        store_displacements();
         bodies_.v[b] = v;
     }
     void set_spin(std::size_t b, real omega) {
         w_pass_.at(b) += omega - bodies_.omega.at(b);
+        store_displacements();
         bodies_.omega[b] = omega;
     }
 
@@ -260,16 +264,6 @@ public:
             rebuild();
             stiff_pass_ = true;
         }
-        const std::size_t nb = bodies_.size();
-        for (std::size_t b = 0; b < nb; ++b) {  // serial: a few stores per body, cheaper than a parallel region
-            if (!moved_) {  // a second pass without a step in between: nothing moved
-                du_[b] = Vec2::Zero();
-                dth_[b] = 0;
-            }
-            bodies_.force[b] = bodies_.mass[b] * opt_.gravity;
-            bodies_.torque[b] = 0;
-            if (stiff_pass_) stiff_[b] = {};
-        }
         for (std::size_t w = 0; w < walls_.size(); ++w) {
             walls_.contacts[w].clear();
             walls_.stiffness[w] = 0;
@@ -277,7 +271,11 @@ public:
         pair_contacts();
         if (!bonds_.empty()) bond_pass();
         wall_contacts_pass();
-        moved_ = false;
+        if (unpassed_ >= 2) {  // the stored displacements are consumed
+            du_ = {};
+            dth_ = {};
+        }
+        unpassed_ = 0;
         walls_.last = walls_.now;
         ++passes_;
     }
@@ -300,6 +298,7 @@ public:
         }
         const std::size_t nb = bodies_.size();
         const bool discs = discs_ && !dirty_;
+        store_displacements();  // a second step without a pass: the displacements add up in du_, dth_
         const BodyPointers h = body_pointers();
         real moved2 = 0;  // largest squared pebble displacement since the neighbour build
         std::size_t bad = nb;
@@ -362,7 +361,7 @@ public:
                 "(critical_dt estimate {:.6g} s)",
                 b, dx.norm(), bodies_.radius[b], steps_, time_, dt, bodies_.v[b].norm(), critical_dt()));
         }
-        moved_ = true;
+        unpassed_ = std::min(unpassed_ + 1, 2);
         max_moved2_ = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
         time_ += dt;
         last_dt_ = dt;
@@ -411,6 +410,24 @@ public:
     [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
     [[nodiscard]] std::size_t neighbour_builds() const noexcept { return builds_; }
     [[nodiscard]] real skin() const noexcept { return skin_; }
+
+    /// Bytes the domain's arrays hold now (their capacities): bodies, pebbles, walls,
+    /// contact lists, bonds, thread buffers. Between passes the neighbour search holds
+    /// nothing; during a rebuild it holds its candidate lists on top.
+    [[nodiscard]] std::size_t memory_bytes() const noexcept {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        add(bodies_.x); add(bodies_.v); add(bodies_.omega); add(bodies_.theta); add(bodies_.radius);
+        add(bodies_.mass); add(bodies_.inertia); add(bodies_.force); add(bodies_.torque);
+        add(bodies_.first_pebble); add(bodies_.pebble_count);
+        add(pebbles_.x); add(pebbles_.offset); add(pebbles_.radius); add(pebbles_.body);
+        add(walls_.now); add(walls_.last); add(walls_.at_build); add(walls_.stiffness); add(walls_.contacts);
+        for (const auto& c : walls_.contacts) add(c);
+        add(du_); add(dth_); add(stiff_); add(inverse_); add(v_pass_); add(w_pass_); add(p_at_build_);
+        add(pp_); add(ppf_); add(pw_); add(new_pw_); add(cand_pp_); add(cand_pw_); add(hits_); add(bonds_);
+        add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_);
+        return n;
+    }
 
     // --- energy and diagnostics ---------------------------------------------------------
     /// sum 1/2 m |v|^2 with the stored velocities (half a step behind the positions) (J).
@@ -689,11 +706,14 @@ public:
         Domain tmp(*this);
         io(r, tmp);
         tmp.update_discs();
+        tmp.inverse_.resize(tmp.bodies_.size());
+        for (std::size_t b = 0; b < tmp.bodies_.size(); ++b)
+            tmp.inverse_[b] = Vec2(1 / tmp.bodies_.mass[b], 1 / tmp.bodies_.inertia[b]);
         *this = std::move(tmp);
     }
 
 private:
-    static constexpr std::uint32_t state_version = 3;  // 3: du_/dth_, moved_; no acc_/alpha_
+    static constexpr std::uint32_t state_version = 4;  // 4: unpassed_, du_/dth_ only when stored
 
     /// One list of the members, for writing (W = StateWriter, D = const Domain) and
     /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
@@ -748,7 +768,7 @@ private:
         s.value(d.steps_);
         s.value(d.passes_);
         s.value(d.builds_);
-        s.value(d.moved_);
+        s.value(d.unpassed_);
         s.value(d.max_moved2_);
     }
 
@@ -808,8 +828,12 @@ private:
     }
 
     void grow_body_arrays() {
-        du_.push_back(Vec2::Zero());
-        dth_.push_back(0);
+        inverse_.emplace_back(1 / bodies_.mass.back(), 1 / bodies_.inertia.back());
+        store_displacements();
+        if (unpassed_ >= 2) {  // a new body has not moved since the last pass
+            du_.back() = Vec2::Zero();
+            dth_.back() = 0;
+        }
         stiff_.emplace_back();
         v_pass_.push_back(bodies_.v.back());
         w_pass_.push_back(bodies_.omega.back());
@@ -823,14 +847,17 @@ private:
         Vec2 *x, *v, *du, *vp, *px;
         real *omega, *theta, *dth, *wp;
         const Vec2* force;
-        const real *torque, *mass, *inertia, *radius;
+        const real* torque;
+        const Vec2* inverse;  ///< (1 / mass, 1 / inertia)
+        const real* radius;
         const Vec2* at_build;  ///< pebble positions at the neighbour build; nullptr when out of date
     };
     [[nodiscard]] BodyPointers body_pointers() noexcept {
-        return {bodies_.x.data(),     bodies_.v.data(),     du_.data(),          v_pass_.data(),
-                pebbles_.x.data(),    bodies_.omega.data(), bodies_.theta.data(), dth_.data(),
-                w_pass_.data(),       bodies_.force.data(), bodies_.torque.data(), bodies_.mass.data(),
-                bodies_.inertia.data(), bodies_.radius.data(),
+        const bool stored = unpassed_ >= 2;
+        return {bodies_.x.data(),     bodies_.v.data(),     stored ? du_.data() : nullptr, v_pass_.data(),
+                pebbles_.x.data(),    bodies_.omega.data(), bodies_.theta.data(), stored ? dth_.data() : nullptr,
+                w_pass_.data(),       bodies_.force.data(), bodies_.torque.data(), inverse_.data(),
+                bodies_.radius.data(),
                 p_at_build_.size() == pebbles_.size() ? p_at_build_.data() : nullptr};
     }
 
@@ -841,8 +868,9 @@ private:
         Vec2 f = h.force[b];
         real t = h.torque[b];
         if constexpr (Damping::enabled) Damping::apply(damp_, f, t, h.v[b], h.omega[b]);
-        const Vec2 acc = f / h.mass[b];
-        const real alpha = t / h.inertia[b];
+        const Vec2 inv = h.inverse[b];
+        const Vec2 acc = inv.x() * f;
+        const real alpha = inv.y() * t;
         if constexpr (Damping::enabled) {
             if (opt_.energy_accounts) {  // the damping force's work at the mid-step velocity v(t)
                 const Vec2 vm = h.v[b] + (0.5 * dt) * acc;
@@ -866,12 +894,9 @@ private:
         const real th = th0 + dt * w;
         h.x[b] = x;
         h.theta[b] = th;
-        if (moved_) {
-            h.du[b] += x - x0;
-            h.dth[b] += th - th0;
-        } else {
-            h.du[b] = x - x0;
-            h.dth[b] = th - th0;
+        if (h.du) {
+            h.du[b] += dx;
+            h.dth[b] += dt * w;
         }
         // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
         if (!std::isfinite(x.x() + x.y() + v.x() + v.y() + w + th)) return 1;
@@ -1019,9 +1044,36 @@ private:
         bodies_.torque[b] += sign * cross(arm, f);
     }
 
+    // --- displacement since the last pass ------------------------------------------------
+    // After exactly one integrate() since the last pass (every step()) a body moved by
+    // dt v and turned by dt omega, its velocities as they are now: nothing is stored.
+    // After none it did not move. After several, or when a velocity is set in between,
+    // du_ and dth_ hold the sums (store_displacements()), and the pass releases them.
+    struct Displacements {
+        const Vec2* du;
+        const real* dth;
+        real scale;  ///< displacement = scale (du[b] + dth[b] x arm)
+    };
+    [[nodiscard]] Displacements displacements() const noexcept {
+        if (unpassed_ >= 2) return {du_.data(), dth_.data(), 1};
+        return {bodies_.v.data(), bodies_.omega.data(), unpassed_ == 1 ? last_dt_ : real(0)};
+    }
+    /// From "one step since the pass" to stored sums (du_ = dt v, dth_ = dt omega).
+    void store_displacements() {
+        if (unpassed_ != 1) return;
+        const std::size_t nb = bodies_.size();
+        du_.resize(nb);
+        dth_.resize(nb);
+        for (std::size_t b = 0; b < nb; ++b) {
+            du_[b] = last_dt_ * bodies_.v[b];
+            dth_[b] = last_dt_ * bodies_.omega[b];
+        }
+        unpassed_ = 2;
+    }
     /// Displacement of the material point at `arm` of body b since the last pass.
     [[nodiscard]] Vec2 point_displacement(index_t b, const Vec2& arm) const noexcept {
-        return du_[b] + cross(dth_[b], arm);
+        const Displacements D = displacements();
+        return D.scale * (D.du[b] + cross(D.dth[b], arm));
     }
     /// Velocity at the time of the pass of the material point at `arm` of body b.
     [[nodiscard]] Vec2 point_velocity(index_t b, const Vec2& arm) const noexcept {
@@ -1179,22 +1231,34 @@ private:
     void pair_contacts() {
 #ifdef _OPENMP
         const int nt = omp_get_max_threads();
-        if (nt > 1 && !stiff_pass_ && pp_.size() >= parallel_min && !omp_in_parallel()) {
+        if (nt > 1 && pp_.size() >= parallel_min && !omp_in_parallel()) {
             pair_contacts_parallel(nt);
             return;
         }
 #endif
-        pair_range(0, pp_.size(), bodies_.force.data(), bodies_.torque.data(), energy_, stiff_pass_);
+        const std::size_t nb = bodies_.size();
+        for (std::size_t b = 0; b < nb; ++b) reset_sums(b);
+        pair_range(0, pp_.size(), bodies_.force.data(), bodies_.torque.data(), energy_,
+                   stiff_pass_ ? stiff_.data() : nullptr);
+    }
+
+    /// A body's sums before a pass: gravity, no torque, no stiffness.
+    void reset_sums(std::size_t b) noexcept {
+        bodies_.force[b] = bodies_.mass[b] * opt_.gravity;
+        bodies_.torque[b] = 0;
+        if (stiff_pass_) stiff_[b] = {};
     }
 
 #ifdef _OPENMP
     void pair_contacts_parallel(int nt) {
         const std::size_t nb = bodies_.size(), nc = pp_.size();
         const auto extra = static_cast<std::size_t>(nt - 1);
+        const bool stiff = stiff_pass_;
         if (thread_force_.size() != extra * nb) {
             thread_force_.resize(extra * nb);
             thread_torque_.resize(extra * nb);
         }
+        if (stiff && thread_stiff_.size() != extra * nb) thread_stiff_.resize(extra * nb);
         thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
         int team = 1;
 #pragma omp parallel num_threads(nt)
@@ -1203,21 +1267,30 @@ private:
             const auto m = static_cast<std::size_t>(omp_get_num_threads());
 #pragma omp single nowait
             team = static_cast<int>(m);
+            // thread 0 sums into the bodies' arrays, thread t > 0 into buffer t - 1
             Vec2* F = bodies_.force.data();
             real* T = bodies_.torque.data();
+            BodyStiffness* S = stiff ? stiff_.data() : nullptr;
             if (t > 0) {
                 F = thread_force_.data() + (t - 1) * nb;
                 T = thread_torque_.data() + (t - 1) * nb;
                 std::fill(F, F + nb, Vec2::Zero());
                 std::fill(T, T + nb, real(0));
+                if (stiff) {
+                    S = thread_stiff_.data() + (t - 1) * nb;
+                    std::fill(S, S + nb, BodyStiffness{});
+                }
             }
-            pair_range(nc * t / m, nc * (t + 1) / m, F, T, thread_energy_[t], false);
+#pragma omp for schedule(static)
+            for (std::size_t b = 0; b < nb; ++b) reset_sums(b);
+            pair_range(nc * t / m, nc * (t + 1) / m, F, T, thread_energy_[t], S);
 #pragma omp barrier
 #pragma omp for schedule(static)
             for (std::size_t b = 0; b < nb; ++b)
                 for (std::size_t u = 1; u < m; ++u) {
                     bodies_.force[b] += thread_force_[(u - 1) * nb + b];
                     bodies_.torque[b] += thread_torque_[(u - 1) * nb + b];
+                    if (stiff) stiff_[b].merge(thread_stiff_[(u - 1) * nb + b]);
                 }
         }
         for (int t = 0; t < team; ++t) {
@@ -1228,80 +1301,149 @@ private:
     }
 #endif
 
-    void pair_range(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, bool stiff) noexcept {
-        if (discs_)
-            pair_range_impl<true>(c0, c1, F, T, E, stiff);
-        else
-            pair_range_impl<false>(c0, c1, F, T, E, stiff);
+    /// Contacts [c0, c1) into F, T and, when S is not null, the stiffness sums S.
+    void pair_range(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, BodyStiffness* S) noexcept {
+        if (discs_) {
+            const bool extras = timing_on() || opt_.energy_accounts;
+            if (S)
+                extras ? disc_pairs<true, true>(c0, c1, F, T, E, S) : disc_pairs<true, false>(c0, c1, F, T, E, S);
+            else
+                extras ? disc_pairs<false, true>(c0, c1, F, T, E, S) : disc_pairs<false, false>(c0, c1, F, T, E, S);
+        } else {
+            pebble_pairs(c0, c1, F, T, E, S);
+        }
     }
 
-    /// Contacts [c0, c1) of pp_; forces summed into F, T (per body). Discs = true: every
-    /// body is one pebble at its centre with the body's index, so positions and radii
-    /// are the bodies' and the arms lie along the normal.
-    template <bool Discs>
-    void pair_range_impl(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, bool stiff) noexcept {
+    /// An open pair that touched at the last pass: the timing correction of its release,
+    /// then an all-zero record.
+    void open_pair(PairContact& c, std::uint8_t& flags, const Vec2& d, real d2, Vec2* F, real* T) const noexcept {
+        if (d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2), F, T);
+        c.s = law_state{};
+        flags = 0;
+        c.fn = 0;
+        set_shear_force(c, 0);
+    }
+
+    /// Contacts [c0, c1) of pp_ when every body is one disc at its centre with the body's
+    /// index (discs_): positions and radii are the bodies', the arms lie along the normal.
+    /// Blocks of candidates are first sifted for touching pairs without a branch on the
+    /// (unpredictable) outcome; the touching ones are then evaluated, their data still in
+    /// cache. Forces summed into F, T (per body); Stiff: the stiffness sums into S too; Extras:
+    /// the contact-timing correction and the energy accounts, when either is on.
+    template <bool Stiff, bool Extras>
+    void disc_pairs(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E,
+                    [[maybe_unused]] BodyStiffness* S) noexcept {
         // the arrays as local pointers: the force stores cannot then make the compiler
         // reload the vectors' data pointers
-        const Vec2* X = Discs ? bodies_.x.data() : pebbles_.x.data();
-        const real* R = Discs ? bodies_.radius.data() : pebbles_.radius.data();
+        const Vec2* X = bodies_.x.data();
+        const real* R = bodies_.radius.data();
         const Vec2* VP = v_pass_.data();
         const real* WP = w_pass_.data();
-        const Vec2* DU = du_.data();
-        const real* DTH = dth_.data();
         const real* M = bodies_.mass.data();
+        const Displacements D = displacements();
         PairContact* P = pp_.data();
         std::uint8_t* FL = ppf_.data();
         const law_params law = law_;
         const real dt = last_dt_;
+        const bool timing = timing_on(), books = opt_.energy_accounts;
+        constexpr std::size_t block = 128;
+        std::uint8_t hit[block];
+        for (std::size_t q0 = c0; q0 < c1; q0 += block) {
+            const std::size_t q1 = std::min(c1, q0 + block);
+            std::size_t nh = 0;
+            for (std::size_t q = q0; q < q1; ++q) {
+                const PairContact& c = P[q];
+                const Vec2 d = X[c.j] - X[c.i];
+                const real reach = R[c.i] + R[c.j];
+                const real d2 = d.squaredNorm();
+                const std::uint8_t flags = FL[q];
+                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(d2 > 0) & unsigned(!(flags & bonded_bit));
+                hit[nh] = static_cast<std::uint8_t>(q - q0);
+                nh += touch;
+                // touching at the last pass, not now: one comparison, no branch on `touch`
+                if (unsigned(flags & touching_bit) > touch) [[unlikely]]
+                    open_pair(P[q], FL[q], d, d2, F, T);
+            }
+            for (std::size_t h = 0; h < nh; ++h) {
+                const std::size_t q = q0 + hit[h];
+                PairContact& c = P[q];
+                const index_t bi = c.i, bj = c.j;
+                const Vec2 d = X[bj] - X[bi];
+                const real ri = R[bi], rj = R[bj];
+                const real reach = ri + rj;
+                const real dist = std::sqrt(d.squaredNorm());
+                const Vec2 n = d / dist;
+                const real overlap = reach - dist;
+                // arms si n and -sj n: the spins add along t = perp(n) only
+                const real si = ri - 0.5 * overlap, sj = rj - 0.5 * overlap;
+                const Vec2 t(-n.y(), n.x());
+                ContactKinematics k;
+                k.overlap = overlap;
+                k.normal = n;
+                k.velocity = (VP[bj] - VP[bi]) - (WP[bj] * sj + WP[bi] * si) * t;
+                k.displacement = D.scale * ((D.du[bj] - D.du[bi]) - (D.dth[bj] * sj + D.dth[bi] * si) * t);
+                const real mi = M[bi], mj = M[bj];
+                k.mass = mi * mj / (mi + mj);
+                k.radius = ri * rj / reach;
+                k.dt = dt;
+                const real shear_old = shear_of(c.s);
+                const ContactForce cf = Law::force(law, c.s, k);
+                Vec2 f = cf.force;
+                if constexpr (Extras) {
+                    if (books) account(E, law, shear_old, k, cf);
+                    if (timing && !(FL[q] & touching_bit)) {
+                        const real frac = onset_fraction(overlap, k);
+                        if (frac != 0) f += frac * jump_force(law, law_state{}, k);
+                    }
+                } else {
+                    (void)shear_old;
+                }
+                const real cn = n.x() * f.y() - n.y() * f.x();  // cross(n, f)
+                F[bi] -= f;
+                T[bi] -= si * cn;
+                F[bj] += f;
+                T[bj] -= sj * cn;
+                if constexpr (Stiff) {
+                    const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
+                    real kt[3];
+                    BodyStiffness::disc_translational(kn, ks, n, kt);
+                    S[bi].add_disc(kt, ks, si);
+                    S[bj].add_disc(kt, ks, sj);
+                }
+                FL[q] = touching_bit;
+                c.fn = cf.normal;
+                set_shear_force(c, cf.shear);
+            }
+        }
+    }
+
+    /// Contacts [c0, c1) of pp_ between pebbles of any bodies (clumps); forces summed into
+    /// F, T (per body); S (when not null): the stiffness sums too.
+    void pebble_pairs(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E,
+                      BodyStiffness* S) noexcept {
+        const Vec2* X = pebbles_.x.data();
+        const real* R = pebbles_.radius.data();
+        PairContact* P = pp_.data();
+        std::uint8_t* FL = ppf_.data();
+        const law_params law = law_;
         const bool timing = timing_on(), books = opt_.energy_accounts;
         for (std::size_t q = c0; q < c1; ++q) {
             PairContact& c = P[q];
             const std::uint8_t flags = FL[q];
             if (flags & bonded_bit) continue;
             const Vec2 d = X[c.j] - X[c.i];
-            const real ri = R[c.i], rj = R[c.j];
-            const real reach = ri + rj;
+            const real reach = R[c.i] + R[c.j];
             const real d2 = d.squaredNorm();
             if (d2 >= reach * reach || d2 <= 0) {
-                if (flags & touching_bit) {  // an open pair's record is all zero already
-                    if (d2 > 0 && timing) pair_release(c, d, std::sqrt(d2), F, T);
-                    c.s = law_state{};
-                    FL[q] = 0;
-                    c.fn = 0;
-                    set_shear_force(c, 0);
-                }
+                if (flags & touching_bit) open_pair(c, FL[q], d, d2, F, T);
                 continue;
             }
             const real dist = std::sqrt(d2);
             const Vec2 n = d / dist;
             const real overlap = reach - dist;
-            index_t bi = 0, bj = 0;
+            const index_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
             Vec2 ai, aj;
-            ContactKinematics k;
-            real si = 0, sj = 0;  // discs: arms si n and -sj n
-            if constexpr (Discs) {
-                // arms along n, so the spins add along t = perp(n) only
-                bi = c.i;
-                bj = c.j;
-                si = ri - 0.5 * overlap;
-                sj = rj - 0.5 * overlap;
-                const real nx = n.x(), ny = n.y();
-                k.overlap = overlap;
-                k.normal = n;
-                const real wv = -(WP[bj] * sj + WP[bi] * si);
-                const Vec2 t(-ny, nx);
-                k.velocity = (VP[bj] - VP[bi]) + wv * t;
-                const real wd = -(DTH[bj] * sj + DTH[bi] * si);
-                k.displacement = (DU[bj] - DU[bi]) + wd * t;
-                const real mi = M[bi], mj = M[bj];
-                k.mass = mi * mj / (mi + mj);
-                k.radius = ri * rj / reach;
-                k.dt = dt;
-            } else {
-                bi = pebbles_.body[c.i];
-                bj = pebbles_.body[c.j];
-                k = pair_kinematics(c.i, c.j, n, overlap, ai, aj);
-            }
+            const ContactKinematics k = pair_kinematics(c.i, c.j, n, overlap, ai, aj);
             const real shear_old = shear_of(c.s);
             const ContactForce cf = Law::force(law, c.s, k);
             if (books) account(E, law, shear_old, k, cf);
@@ -1312,22 +1454,12 @@ private:
             }
             F[bi] -= f;
             F[bj] += f;
-            if constexpr (Discs) {
-                const real cn = n.x() * f.y() - n.y() * f.x();  // cross(n, f)
-                T[bi] -= si * cn;
-                T[bj] -= sj * cn;
-                if (stiff) {
-                    ai = si * n;
-                    aj = -sj * n;
-                }
-            } else {
-                T[bi] -= cross(ai, f);
-                T[bj] += cross(aj, f);
-            }
-            if (stiff) {
-                const real kn = Law::normal_stiffness(law_, k), ks = shear_stiffness_of<Law>(law_, k);
-                stiff_[bi].add(kn, ks, n, ai, 2);
-                stiff_[bj].add(kn, ks, n, aj, 2);
+            T[bi] -= cross(ai, f);
+            T[bj] += cross(aj, f);
+            if (S) {
+                const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
+                S[bi].add(kn, ks, n, ai, 2);
+                S[bj].add(kn, ks, n, aj, 2);
             }
             FL[q] = touching_bit;
             c.fn = cf.normal;
@@ -1565,12 +1697,13 @@ private:
     BodyArrays bodies_;
     PebbleArrays pebbles_;
     WallArrays walls_;
-    std::vector<Vec2> du_;   ///< displacement since the last pass (integrate() adds, a pass consumes)
-    std::vector<real> dth_;  ///< rotation since the last pass
-    bool moved_ = false;     ///< integrate() ran since the last pass
+    std::vector<Vec2> du_;   ///< displacement since the last pass, when stored (displacements())
+    std::vector<real> dth_;  ///< rotation since the last pass, when stored
+    int unpassed_ = 0;       ///< integrate() calls since the last pass: 0, 1, 2 (2 or more: du_, dth_ hold them)
     /// max |pebble x - x at the build|^2 after the last integrate(); +inf: not known (recompute)
     real max_moved2_ = std::numeric_limits<real>::infinity();
     std::vector<BodyStiffness> stiff_;
+    std::vector<Vec2> inverse_;  ///< (1 / mass, 1 / inertia) per body: integrate() multiplies
     std::vector<Vec2> v_pass_;  ///< velocity at the next pass: v + dt/2 (last step's acceleration)
     std::vector<real> w_pass_;
     std::vector<Vec2> p_at_build_;
@@ -1587,6 +1720,7 @@ private:
     bool discs_ = false;  ///< every body is one pebble at its centre, pebble index = body index (rebuild())
     std::vector<Vec2> thread_force_;    ///< OpenMP pair pass: force buffers of threads 1.. (scratch)
     std::vector<real> thread_torque_;
+    std::vector<BodyStiffness> thread_stiff_;  ///< OpenMP stiffness-refreshing pass: sums of threads 1..
     std::vector<EnergyAccounts> thread_energy_;
     bool dirty_ = true;
     bool stiff_pass_ = true;  ///< the last pass refreshed the stiffness sums (stiff_)

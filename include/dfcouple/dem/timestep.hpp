@@ -40,6 +40,32 @@ struct BodyStiffness {
         ++contacts;
     }
 
+    /// A contact between two discs, seen from one of them: normal n, arm s n along the
+    /// normal (so r x n = 0 and |r x t| = s), weight 2; `kt` holds the 2 kn n n^T + 2 ks t t^T
+    /// entries (xx, xy, yy) the two discs share (disc_translational()).
+    void add_disc(const real (&kt)[3], real ks, real s) noexcept {
+        kxx += kt[0];
+        kxy += kt[1];
+        kyy += kt[2];
+        krot += 2 * ks * s * s;
+        ++contacts;
+    }
+    /// The sums of another set of contacts (a thread's) added to these.
+    void merge(const BodyStiffness& o) noexcept {
+        kxx += o.kxx;
+        kxy += o.kxy;
+        kyy += o.kyy;
+        krot += o.krot;
+        contacts += o.contacts;
+    }
+    /// 2 (kn n n^T + ks t t^T), t = perp(n), as (xx, xy, yy).
+    static void disc_translational(real kn, real ks, const Vec2& n, real (&kt)[3]) noexcept {
+        const real xx = n.x() * n.x(), xy = n.x() * n.y(), yy = n.y() * n.y();
+        kt[0] = 2 * (kn * xx + ks * yy);
+        kt[1] = 2 * (kn - ks) * xy;
+        kt[2] = 2 * (kn * yy + ks * xx);
+    }
+
     /// lambda_max(K_t) / m + k_r / I (1/s^2).
     [[nodiscard]] real omega2(real mass, real inertia) const noexcept {
         const real mean = 0.5 * (kxx + kyy), half = 0.5 * (kxx - kyy);
