@@ -19,6 +19,8 @@
 #include "dfcouple/fdm/grid_generator.hpp"
 #include "dfcouple/fdm/output.hpp"
 
+#include "fixtures.hpp"
+
 using namespace dfcouple;
 using fdm::Fix;
 
@@ -214,8 +216,7 @@ TEST_CASE("fdm an initial K0 stress field under gravity stays in equilibrium", "
 
 namespace {
 constexpr real lame_a = 1, lame_b = 2, lame_p = 100e3;
-real lame_sr(real r) { return lame_p * lame_a * lame_a / (lame_b * lame_b - lame_a * lame_a) * (1 - lame_b * lame_b / (r * r)); }
-real lame_st(real r) { return lame_p * lame_a * lame_a / (lame_b * lame_b - lame_a * lame_a) * (1 + lame_b * lame_b / (r * r)); }
+constexpr test::LameCylinder lame{lame_a, lame_b, lame_p};
 real lame_u(real r) {
     const real E = clay.E, nu = clay.nu;
     return (1 + nu) * lame_p * lame_a * lame_a / (E * (lame_b * lame_b - lame_a * lame_a)) * ((1 - 2 * nu) * r + lame_b * lame_b / r);
@@ -234,16 +235,8 @@ TEST_CASE("fdm Lame thick cylinder, plane strain (quarter ring)", "[fdm][lame]")
     d.fix("top", Fix::x);     // theta = 90 degrees
     d.add_pressure("left", lame_p);  // r = a
     const fdm::SolveResult r = d.solve(1e-6, 200000, 1.0);
-    real err_r = 0, err_t = 0, err_u = 0;
-    for (std::size_t z = 0; z < d.zone_count(); ++z) {
-        const Vec2 c = d.zone_centroid(z);
-        const real rc = c.norm(), cs = c.x() / rc, sn = c.y() / rc;
-        const SymTensor s = d.zone_stress(z);
-        const real sr = s.xx * cs * cs + s.yy * sn * sn + 2 * s.xy * cs * sn;
-        const real st = s.xx * sn * sn + s.yy * cs * cs - 2 * s.xy * cs * sn;
-        err_r = std::max(err_r, std::abs(sr - lame_sr(rc)) / lame_p);
-        err_t = std::max(err_t, std::abs(st - lame_st(rc)) / lame_st(rc));
-    }
+    const auto [err_r, err_t] = test::lame_stress_errors(d, lame);
+    real err_u = 0;
     for (std::size_t i = 0; i < d.node_count(); ++i) {
         const Vec2 x = d.node_reference_position(i);
         const real ur = d.node_displacement(i).dot(x.normalized());
@@ -271,8 +264,8 @@ TEST_CASE("fdm Lame thick cylinder, axisymmetric (plane strain along the axis)",
     for (std::size_t z = 0; z < d.zone_count(); ++z) {
         const real rc = d.zone_centroid(z).x();
         const SymTensor s = d.zone_stress(z);
-        err_r = std::max(err_r, std::abs(s.xx - lame_sr(rc)) / lame_p);
-        err_t = std::max(err_t, std::abs(s.zz - lame_st(rc)) / lame_st(rc));
+        err_r = std::max(err_r, std::abs(s.xx - lame.sigma_r(rc)) / lame_p);
+        err_t = std::max(err_t, std::abs(s.zz - lame.sigma_t(rc)) / lame.sigma_t(rc));
         err_z = std::max(err_z, std::abs(s.yy - sz) / sz);
     }
     for (std::size_t i = 0; i < d.node_count(); ++i) {

@@ -24,6 +24,8 @@
 #include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"
 
+#include "fixtures.hpp"
+
 using namespace dfcouple;
 using fdm::Fix;
 
@@ -59,17 +61,11 @@ struct Oedometer {
 };
 
 // Lame: the quarter ring of tests/test_fdm.cpp (20 zones across the wall, 24 around).
-constexpr real lame_a = 1.0, lame_b = 2.0, lame_p = 10e3;
-real lame_sr(real r) {
-    return -lame_p * lame_a * lame_a / (lame_b * lame_b - lame_a * lame_a) * (lame_b * lame_b / (r * r) - 1);
-}
-real lame_st(real r) {
-    return lame_p * lame_a * lame_a / (lame_b * lame_b - lame_a * lame_a) * (lame_b * lame_b / (r * r) + 1);
-}
+constexpr test::LameCylinder lame{1.0, 2.0, 10e3};
 // Graded radially (the zones at the outer face 4 times those at the inner face).
 fdm::Domain<> lame_ring() {
     const std::size_t nr = 20, nt = 24;
-    const auto rs = fdm::graded_axis(lame_a, lame_b, nr, 4.0);
+    const auto rs = fdm::graded_axis(lame.a, lame.b, nr, 4.0);
     fdm::Mesh m = fdm::structured_grid(nr, nt, [&](std::size_t i, std::size_t j) {
         const real t = 0.5 * std::numbers::pi * static_cast<real>(j) / static_cast<real>(nt);
         return Vec2(rs[i] * std::cos(t), rs[i] * std::sin(t));
@@ -77,21 +73,8 @@ fdm::Domain<> lame_ring() {
     fdm::Domain<> d(std::move(m), clay, clay_rho);
     d.fix("bottom", Fix::y);
     d.fix("top", Fix::x);
-    d.add_pressure("left", lame_p);
+    d.add_pressure("left", lame.p);
     return d;
-}
-std::pair<real, real> lame_errors(const fdm::Domain<>& d) {
-    real err_r = 0, err_t = 0;
-    for (std::size_t z = 0; z < d.zone_count(); ++z) {
-        const Vec2 c = d.zone_centroid(z);
-        const real rc = c.norm(), cs = c.x() / rc, sn = c.y() / rc;
-        const SymTensor s = d.zone_stress(z);
-        const real sr = s.xx * cs * cs + s.yy * sn * sn + 2 * s.xy * cs * sn;
-        const real st = s.xx * sn * sn + s.yy * cs * cs - 2 * s.xy * cs * sn;
-        err_r = std::max(err_r, std::abs(sr - lame_sr(rc)) / lame_p);
-        err_t = std::max(err_t, std::abs(st - lame_st(rc)) / lame_st(rc));
-    }
-    return {err_r, err_t};
 }
 
 template <class D>
@@ -150,8 +133,8 @@ TEST_CASE("fdm mass scaling: the Lame thick cylinder within 0.5 % in fewer steps
     const fdm::SolveResult rp = plain.solve(1e-6, 400000, 1.0);
     scaled.enable_mass_scaling();
     const fdm::SolveResult rs = scaled.solve(1e-6, 400000, 1.0);
-    const auto [pr, pt] = lame_errors(plain);
-    const auto [sr, st] = lame_errors(scaled);
+    const auto [pr, pt] = test::lame_stress_errors(plain, lame);
+    const auto [sr, st] = test::lame_stress_errors(scaled, lame);
     std::printf("mass scaling, Lame plane strain 20 x 24 graded 1:4: %zu steps plain, %zu scaled; max error sigma_r %.3f %% / "
                 "%.3f %% of p, sigma_theta %.3f %% / %.3f %% (plain / scaled, tolerance 0.5 %%)\n",
                 rp.steps, rs.steps, 100 * pr, 100 * sr, 100 * pt, 100 * st);

@@ -1,0 +1,48 @@
+// Measurements shared by several test files (tests/test_fdm*.cpp).
+// Every test file compiles into the one dfcouple_tests executable, so everything here
+// is a template or inline (one definition however many files include it). The name
+// does not match tests/test_*.cpp: it is not a translation unit of its own.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple::test {
+
+// ---------------------------------------------------------------------------------
+// FDM: Lame's thick cylinder (../shared/reference/continuum.md)
+// ---------------------------------------------------------------------------------
+
+// Inner radius a, outer radius b, internal pressure p; stresses tension positive.
+struct LameCylinder {
+    real a, b, p;
+    [[nodiscard]] constexpr real sigma_r(real r) const { return p * a * a / (b * b - a * a) * (1 - b * b / (r * r)); }
+    [[nodiscard]] constexpr real sigma_t(real r) const { return p * a * a / (b * b - a * a) * (1 + b * b / (r * r)); }
+};
+
+struct LameErrors {
+    real sigma_r;  // max |sigma_r - Lame| / p
+    real sigma_t;  // max |sigma_theta - Lame| / Lame's sigma_theta
+};
+
+// The largest zone errors of a plane ring centred on the origin: each zone's stress
+// turned into polar components at its centroid and compared there with Lame.
+template <class D>
+LameErrors lame_stress_errors(const D& d, const LameCylinder& c) {
+    LameErrors e{0, 0};
+    for (std::size_t z = 0; z < d.zone_count(); ++z) {
+        const Vec2 x = d.zone_centroid(z);
+        const real rc = x.norm(), cs = x.x() / rc, sn = x.y() / rc;
+        const SymTensor s = d.zone_stress(z);
+        const real sr = s.xx * cs * cs + s.yy * sn * sn + 2 * s.xy * cs * sn;
+        const real st = s.xx * sn * sn + s.yy * cs * cs - 2 * s.xy * cs * sn;
+        e.sigma_r = std::max(e.sigma_r, std::abs(sr - c.sigma_r(rc)) / c.p);
+        e.sigma_t = std::max(e.sigma_t, std::abs(st - c.sigma_t(rc)) / c.sigma_t(rc));
+    }
+    return e;
+}
+
+}  // namespace dfcouple::test
