@@ -1,4 +1,4 @@
-// Measurements shared by several test files (tests/test_fdm*.cpp).
+// Measurements shared by several test files (tests/test_fdm*.cpp, tests/test_dem*.cpp).
 // Every test file compiles into the one dfcouple_tests executable, so everything here
 // is a template or inline (one definition however many files include it). The name
 // does not match tests/test_*.cpp: it is not a translation unit of its own.
@@ -43,6 +43,24 @@ LameErrors lame_stress_errors(const D& d, const LameCylinder& c) {
         e.sigma_t = std::max(e.sigma_t, std::abs(st - c.sigma_t(rc)) / c.sigma_t(rc));
     }
     return e;
+}
+
+// ---------------------------------------------------------------------------------
+// DEM: a body on an incline
+// ---------------------------------------------------------------------------------
+
+// The acceleration of body 0 along `down` once the contact has settled: steps of a
+// quarter of the safe step, 0.25 s of start-up transient, then the mean acceleration
+// over the next 0.25 s. The domain is left at the end of the run for further checks.
+template <class D>
+double incline_acceleration(D& d, const Vec2& down) {
+    d.compute_forces();
+    const double dt = 0.25 * d.options().safety * d.critical_dt();
+    const long n = static_cast<long>(0.25 / dt);
+    for (long k = 0; k < n; ++k) d.step(dt);  // the start-up transient
+    const double v1 = d.velocity(0).dot(down);
+    for (long k = 0; k < n; ++k) d.step(dt);
+    return (d.velocity(0).dot(down) - v1) / (static_cast<double>(n) * dt);
 }
 
 }  // namespace dfcouple::test

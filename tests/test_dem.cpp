@@ -19,6 +19,8 @@
 #include "dfcouple/dem/stiffness.hpp"
 #include "dfcouple/testing/spring_nodes.hpp"
 
+#include "fixtures.hpp"
+
 using namespace dfcouple;
 using dem::Domain;
 using dem::DomainOptions;
@@ -184,13 +186,7 @@ TEST_CASE("disc rolling on an incline accelerates at (2/3) g sin beta", "[dem][i
     const double m = disc_mass(), delta = m * g * std::cos(beta) / kn;
     const Vec2 x0 = (R - delta) * up_n;
     d.add_disc(x0, R, rho);
-    d.compute_forces();
-    const double dt = 0.25 * d.options().safety * d.critical_dt();
-    const long n = static_cast<long>(0.25 / dt);
-    for (long k = 0; k < n; ++k) d.step(dt);  // the start-up transient
-    const double v1 = d.velocity(0).dot(down);
-    for (long k = 0; k < n; ++k) d.step(dt);
-    const double a = (d.velocity(0).dot(down) - v1) / (static_cast<double>(n) * dt);
+    const double a = test::incline_acceleration(d, down);
     const double a_exact = 2.0 / 3.0 * g * std::sin(beta);
     CHECK((d.position(0) - x0).dot(up_n) < R);  // still on the wall
     std::printf("[dem] rolling disc: a = %.6f m/s^2 vs (2/3) g sin beta = %.6f (error %.2e)\n", a, a_exact,
@@ -242,13 +238,7 @@ TEST_CASE("two-pebble clump on an incline: at rest while tan beta <= mu, sliding
         const double beta = std::atan(1.3 * mu);
         Domain<> d(LinearContact::params{kn, kn, mu, 0.3}, o);
         const auto [x0, down] = place(d, beta);
-        d.compute_forces();
-        const double dt = 0.25 * d.options().safety * d.critical_dt();
-        const long n = static_cast<long>(0.25 / dt);
-        for (long k = 0; k < n; ++k) d.step(dt);  // the start-up transient
-        const double v1 = d.velocity(0).dot(down);
-        for (long k = 0; k < n; ++k) d.step(dt);
-        const double a = (d.velocity(0).dot(down) - v1) / (static_cast<double>(n) * dt);
+        const double a = test::incline_acceleration(d, down);
         const double a_exact = g * (std::sin(beta) - mu * std::cos(beta));
         CHECK(std::abs((d.position(0) - x0).dot(perp(down))) < R);
         std::printf("[dem] sliding clump: a = %.6f m/s^2 vs g (sin beta - mu cos beta) = %.6f (error %.2e)\n", a,
