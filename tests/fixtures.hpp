@@ -63,4 +63,36 @@ double incline_acceleration(D& d, const Vec2& down) {
     return (d.velocity(0).dot(down) - v1) / (static_cast<double>(n) * dt);
 }
 
+// ---------------------------------------------------------------------------------
+// DEM: energy of an elastic assembly
+// ---------------------------------------------------------------------------------
+
+struct EnergyTrace {
+    double max_dev = 0;  // max |E / E0 - 1| over the steps
+    double drift = 0;    // mean of E / E0 - 1 over the last tenth minus over the first tenth
+};
+
+// `steps` leapfrog steps of dt (integrate, then the force pass) with E = kinetic
+// energy at the force pass (centred velocities) + contact strain energy. The forces
+// must be computed at the start state (E0 needs its strain energy); after_step() runs
+// after each force pass, for what a test follows besides the energy.
+template <class D, class AfterStep>
+EnergyTrace energy_trace(D& d, double dt, long steps, AfterStep&& after_step) {
+    EnergyTrace r;
+    const double e0 = d.kinetic_energy_at_pass(dt) + d.strain_energy();
+    const long tenth = std::max(1L, steps / 10);
+    double first = 0, last = 0;
+    for (long k = 0; k < steps; ++k) {
+        d.integrate(dt);
+        d.compute_forces();
+        const double e = (d.kinetic_energy_at_pass(dt) + d.strain_energy()) / e0 - 1;
+        r.max_dev = std::max(r.max_dev, std::abs(e));
+        if (k < tenth) first += e / static_cast<double>(tenth);
+        if (k >= steps - tenth) last += e / static_cast<double>(tenth);
+        after_step();
+    }
+    r.drift = last - first;
+    return r;
+}
+
 }  // namespace dfcouple::test

@@ -379,20 +379,12 @@ EnergyRun elastic_energy_run(long steps, double fac, bool check = true) {
     const double m = disc_mass(0.9 * R);  // the lightest disc; a pair of them has omega^2 = 2 kn / m
     EnergyRun r;
     r.dt = fac * 2 / std::sqrt(2 * 1e5 / m);
-    const double e0 = d.kinetic_energy_at_pass(r.dt) + d.strain_energy();
-    double first = 0, last = 0;
-    const long tenth = std::max(1L, steps / 10);
-    for (long k = 0; k < steps; ++k) {
-        d.integrate(r.dt);
-        d.compute_forces();
-        const double e = (d.kinetic_energy_at_pass(r.dt) + d.strain_energy()) / e0 - 1;
-        r.max_dev = std::max(r.max_dev, std::abs(e));
-        if (k < tenth) first += e / static_cast<double>(tenth);
-        if (k >= steps - tenth) last += e / static_cast<double>(tenth);
+    const test::EnergyTrace t = test::energy_trace(d, r.dt, steps, [&] {
         r.contacts = std::max(r.contacts, d.contact_count() + d.wall_contact_count());
         r.crit = std::min(r.crit, d.critical_dt());
-    }
-    r.drift = last - first;
+    });
+    r.max_dev = t.max_dev;
+    r.drift = t.drift;
     return r;
 }
 

@@ -15,6 +15,8 @@
 
 #include "dfcouple/dem/domain.hpp"
 
+#include "fixtures.hpp"
+
 using namespace dfcouple;
 using dem::Domain;
 using dem::DomainOptions;
@@ -99,22 +101,14 @@ EnergyRun dense_energy_run(long steps) {
     r.crit = probe_critical_dt(d, 5000);
     r.dt = 0.98 * defaults.safety * r.crit;
     d.compute_forces();
-    const double e0 = d.kinetic_energy_at_pass(r.dt) + d.strain_energy();
     r.contacts_min = r.contacts_max = d.contact_count() + d.wall_contact_count();
-    const long tenth = std::max(1L, steps / 10);
-    double first = 0, last = 0;
-    for (long k = 0; k < steps; ++k) {
-        d.integrate(r.dt);
-        d.compute_forces();
-        const double e = (d.kinetic_energy_at_pass(r.dt) + d.strain_energy()) / e0 - 1;
-        r.max_dev = std::max(r.max_dev, std::abs(e));
-        if (k < tenth) first += e / static_cast<double>(tenth);
-        if (k >= steps - tenth) last += e / static_cast<double>(tenth);
+    const test::EnergyTrace t = test::energy_trace(d, r.dt, steps, [&] {
         const std::size_t c = d.contact_count() + d.wall_contact_count();
         r.contacts_min = std::min(r.contacts_min, c);
         r.contacts_max = std::max(r.contacts_max, c);
-    }
-    r.drift = last - first;
+    });
+    r.max_dev = t.max_dev;
+    r.drift = t.drift;
     return r;
 }
 
