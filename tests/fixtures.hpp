@@ -1,0 +1,98 @@
+// Measurements shared by several test files (tests/test_fdm*.cpp, tests/test_dem*.cpp).
+// Every test file compiles into the one dfcouple_tests executable, so everything here
+// is a template or inline (one definition however many files include it). The name
+// does not match tests/test_*.cpp: it is not a translation unit of its own.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple::test {
+
+// ---------------------------------------------------------------------------------
+// FDM: Lame's thick cylinder (../shared/reference/continuum.md)
+// ---------------------------------------------------------------------------------
+
+// Inner radius a, outer radius b, internal pressure p; stresses tension positive.
+struct LameCylinder {
+    real a, b, p;
+    [[nodiscard]] constexpr real sigma_r(real r) const { return p * a * a / (b * b - a * a) * (1 - b * b / (r * r)); }
+    [[nodiscard]] constexpr real sigma_t(real r) const { return p * a * a / (b * b - a * a) * (1 + b * b / (r * r)); }
+};
+
+struct LameErrors {
+    real sigma_r;  // max |sigma_r - Lame| / p
+    real sigma_t;  // max |sigma_theta - Lame| / Lame's sigma_theta
+};
+
+// The largest zone errors of a plane ring centred on the origin: each zone's stress
+// turned into polar components at its centroid and compared there with Lame.
+template <class D>
+LameErrors lame_stress_errors(const D& d, const LameCylinder& c) {
+    LameErrors e{0, 0};
+    for (std::size_t z = 0; z < d.zone_count(); ++z) {
+        const Vec2 x = d.zone_centroid(z);
+        const real rc = x.norm(), cs = x.x() / rc, sn = x.y() / rc;
+        const SymTensor s = d.zone_stress(z);
+        const real sr = s.xx * cs * cs + s.yy * sn * sn + 2 * s.xy * cs * sn;
+        const real st = s.xx * sn * sn + s.yy * cs * cs - 2 * s.xy * cs * sn;
+        e.sigma_r = std::max(e.sigma_r, std::abs(sr - c.sigma_r(rc)) / c.p);
+        e.sigma_t = std::max(e.sigma_t, std::abs(st - c.sigma_t(rc)) / c.sigma_t(rc));
+    }
+    return e;
+}
+
+// ---------------------------------------------------------------------------------
+// DEM: a body on an incline
+// ---------------------------------------------------------------------------------
+
+// The acceleration of body 0 along `down` once the contact has settled: steps of a
+// quarter of the safe step, 0.25 s of start-up transient, then the mean acceleration
+// over the next 0.25 s. The domain is left at the end of the run for further checks.
+template <class D>
+double incline_acceleration(D& d, const Vec2& down) {
+    d.compute_forces();
+    const double dt = 0.25 * d.options().safety * d.critical_dt();
+    const long n = static_cast<long>(0.25 / dt);
+    for (long k = 0; k < n; ++k) d.step(dt);  // the start-up transient
+    const double v1 = d.velocity(0).dot(down);
+    for (long k = 0; k < n; ++k) d.step(dt);
+    return (d.velocity(0).dot(down) - v1) / (static_cast<double>(n) * dt);
+}
+
+// ---------------------------------------------------------------------------------
+// DEM: energy of an elastic assembly
+// ---------------------------------------------------------------------------------
+
+struct EnergyTrace {
+    double max_dev = 0;  // max |E / E0 - 1| over the steps
+    double drift = 0;    // mean of E / E0 - 1 over the last tenth minus over the first tenth
+};
+
+// `steps` leapfrog steps of dt (integrate, then the force pass) with E = kinetic
+// energy at the force pass (centred velocities) + contact strain energy. The forces
+// must be computed at the start state (E0 needs its strain energy); after_step() runs
+// after each force pass, for what a test follows besides the energy.
+template <class D, class AfterStep>
+EnergyTrace energy_trace(D& d, double dt, long steps, AfterStep&& after_step) {
+    EnergyTrace r;
+    const double e0 = d.kinetic_energy_at_pass(dt) + d.strain_energy();
+    const long tenth = std::max(1L, steps / 10);
+    double first = 0, last = 0;
+    for (long k = 0; k < steps; ++k) {
+        d.integrate(dt);
+        d.compute_forces();
+        const double e = (d.kinetic_energy_at_pass(dt) + d.strain_energy()) / e0 - 1;
+        r.max_dev = std::max(r.max_dev, std::abs(e));
+        if (k < tenth) first += e / static_cast<double>(tenth);
+        if (k >= steps - tenth) last += e / static_cast<double>(tenth);
+        after_step();
+    }
+    r.drift = last - first;
+    return r;
+}
+
+}  // namespace dfcouple::test
