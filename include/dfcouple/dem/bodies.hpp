@@ -65,6 +65,12 @@ struct PebbleArrays {
     }
 };
 
+/// Frees a vector's storage (`v = {}` would keep it: that assigns an empty initializer list).
+template <class T, class A>
+void release(std::vector<T, A>& v) noexcept {
+    std::vector<T, A>().swap(v);
+}
+
 /// A body-frame offset turned by the body's angle.
 [[nodiscard]] inline Vec2 rotate(const Vec2& local, real angle) noexcept {
     const real c = std::cos(angle), s = std::sin(angle);

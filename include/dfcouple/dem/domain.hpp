@@ -272,8 +272,8 @@ public:
         if (!bonds_.empty()) bond_pass();
         wall_contacts_pass();
         if (unpassed_ >= 2) {  // the stored displacements are consumed
-            du_ = {};
-            dth_ = {};
+            release(du_);
+            release(dth_);
         }
         unpassed_ = 0;
         walls_.last = walls_.now;
@@ -967,7 +967,10 @@ private:
         ppf_.resize(kept);
         pp_.shrink_to_fit();
         ppf_.shrink_to_fit();
+        // the candidate list grows by doubling: room for the last build's count and a margin
+        cand_pp_.reserve(candidates_ + candidates_ / 16);
         grid_.build(pebbles_, walls_, skin_, cand_pp_, cand_pw_);
+        candidates_ = cand_pp_.size();
         // carry the history of pairs that stay candidates (both lists sorted by key)
         // one list kept between rebuilds: the new one is built to size, the old one and the
         // candidates are released after the merge
@@ -989,9 +992,9 @@ private:
         }
         pp_.swap(fresh);
         ppf_.swap(fresh_flags);
-        fresh = {};
-        fresh_flags = {};
-        cand_pp_ = {};
+        release(fresh);
+        release(fresh_flags);
+        release(cand_pp_);
         new_pw_.clear();
         new_pw_.reserve(cand_pw_.size());
         o = 0;
@@ -1004,8 +1007,8 @@ private:
                 new_pw_.push_back(WallPair{c.pebble, c.wall, law_state{}, 0, 0, shear_slot{}, false, 0});
         }
         pw_.swap(new_pw_);
-        new_pw_ = {};
-        cand_pw_ = {};
+        release(new_pw_);
+        release(cand_pw_);
         p_at_build_ = pebbles_.x;
         max_moved2_ = 0;
         walls_.at_build = walls_.now;
@@ -1405,7 +1408,7 @@ private:
                 T[bj] -= sj * cn;
                 if constexpr (Stiff) {
                     const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
-                    real kt[3];
+                    float kt[3];
                     BodyStiffness::disc_translational(kn, ks, n, kt);
                     S[bi].add_disc(kt, ks, si);
                     S[bj].add_disc(kt, ks, sj);
@@ -1711,6 +1714,7 @@ private:
     std::vector<std::uint8_t> ppf_;  ///< flags of pp_ (touching_bit, bonded_bit)
     std::vector<WallPair> pw_, new_pw_;
     std::vector<PairCandidate> cand_pp_;
+    std::size_t candidates_ = 0;  ///< pebble pairs of the last neighbour build
     std::vector<WallCandidate> cand_pw_;
     std::vector<WallHit> hits_;
     std::vector<Bond> bonds_;

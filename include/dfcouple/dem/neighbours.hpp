@@ -127,10 +127,10 @@ public:
             return pair_key(a.pebble, a.wall) < pair_key(b.pebble, b.wall);
         });
         // the cell index is scratch between builds: released, not kept
-        start_ = {};
-        fill_ = {};
-        cell_ = {};
-        order_ = {};
+        release(start_);
+        release(fill_);
+        release(cell_);
+        release(order_);
     }
 
     [[nodiscard]] real cell_size() const noexcept { return h_; }

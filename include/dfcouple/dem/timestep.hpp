@@ -25,29 +25,31 @@
 namespace dfcouple::dem {
 
 /// A body's stiffness sums for the critical step.
+/// The sums are single precision: an estimate needs a few digits, and the array (one
+/// per body) is half the size.
 struct BodyStiffness {
-    real kxx = 0, kxy = 0, kyy = 0;  ///< K_t
-    real krot = 0;                   ///< k_r
+    float kxx = 0, kxy = 0, kyy = 0;  ///< K_t
+    float krot = 0;                   ///< k_r
     unsigned contacts = 0;
 
     void add(real kn, real ks, const Vec2& n, const Vec2& arm, real weight) noexcept {
         const Vec2 t = perp(n);
-        kxx += weight * (kn * n.x() * n.x() + ks * t.x() * t.x());
-        kxy += weight * (kn * n.x() * n.y() + ks * t.x() * t.y());
-        kyy += weight * (kn * n.y() * n.y() + ks * t.y() * t.y());
+        kxx += static_cast<float>(weight * (kn * n.x() * n.x() + ks * t.x() * t.x()));
+        kxy += static_cast<float>(weight * (kn * n.x() * n.y() + ks * t.x() * t.y()));
+        kyy += static_cast<float>(weight * (kn * n.y() * n.y() + ks * t.y() * t.y()));
         const real an = cross(arm, n), at = cross(arm, t);
-        krot += weight * (kn * an * an + ks * at * at);
+        krot += static_cast<float>(weight * (kn * an * an + ks * at * at));
         ++contacts;
     }
 
     /// A contact between two discs, seen from one of them: normal n, arm s n along the
     /// normal (so r x n = 0 and |r x t| = s), weight 2; `kt` holds the 2 kn n n^T + 2 ks t t^T
     /// entries (xx, xy, yy) the two discs share (disc_translational()).
-    void add_disc(const real (&kt)[3], real ks, real s) noexcept {
+    void add_disc(const float (&kt)[3], real ks, real s) noexcept {
         kxx += kt[0];
         kxy += kt[1];
         kyy += kt[2];
-        krot += 2 * ks * s * s;
+        krot += static_cast<float>(2 * ks * s * s);
         ++contacts;
     }
     /// The sums of another set of contacts (a thread's) added to these.
@@ -59,18 +61,19 @@ struct BodyStiffness {
         contacts += o.contacts;
     }
     /// 2 (kn n n^T + ks t t^T), t = perp(n), as (xx, xy, yy).
-    static void disc_translational(real kn, real ks, const Vec2& n, real (&kt)[3]) noexcept {
+    static void disc_translational(real kn, real ks, const Vec2& n, float (&kt)[3]) noexcept {
         const real xx = n.x() * n.x(), xy = n.x() * n.y(), yy = n.y() * n.y();
-        kt[0] = 2 * (kn * xx + ks * yy);
-        kt[1] = 2 * (kn - ks) * xy;
-        kt[2] = 2 * (kn * yy + ks * xx);
+        kt[0] = static_cast<float>(2 * (kn * xx + ks * yy));
+        kt[1] = static_cast<float>(2 * (kn - ks) * xy);
+        kt[2] = static_cast<float>(2 * (kn * yy + ks * xx));
     }
 
     /// lambda_max(K_t) / m + k_r / I (1/s^2).
     [[nodiscard]] real omega2(real mass, real inertia) const noexcept {
-        const real mean = 0.5 * (kxx + kyy), half = 0.5 * (kxx - kyy);
-        const real lmax = mean + std::sqrt(half * half + kxy * kxy);
-        return lmax / mass + krot / inertia;
+        const real xx = kxx, xy = kxy, yy = kyy;
+        const real mean = 0.5 * (xx + yy), half = 0.5 * (xx - yy);
+        const real lmax = mean + std::sqrt(half * half + xy * xy);
+        return lmax / mass + real(krot) / inertia;
     }
 };
 
