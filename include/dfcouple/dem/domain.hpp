@@ -317,8 +317,9 @@ public:
                 const auto t = static_cast<std::size_t>(omp_get_thread_num());
 #pragma omp single nowait
                 team = omp_get_num_threads();
-                real& ed = thread_energy_[t].local_damping;
-                real& d2 = moved[t];
+                // the thread's sums in locals: slots next to another thread's would share
+                // a cache line that both write on every body
+                real ed = 0, d2 = 0;
 #pragma omp for schedule(static)
                 for (std::size_t b = 0; b < nb; ++b) {
                     const int c = advance(h, b, dt, discs, ed, d2);
@@ -327,6 +328,8 @@ public:
                         code[t] = c;
                     }
                 }
+                thread_energy_[t].local_damping = ed;
+                moved[t] = d2;
             }
             for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
                 energy_.local_damping += thread_energy_[t].local_damping;
