@@ -196,6 +196,30 @@ TEST_CASE("disc rolling on an incline accelerates at (2/3) g sin beta", "[dem][i
     CHECK(std::abs(d.velocity(0).dot(down) + d.spin(0) * (R - delta)) < 1e-3 * d.velocity(0).norm());
 }
 
+TEST_CASE("disc rolling down a chain of short walls keeps its shear spring at every vertex", "[dem][incline][chain]") {
+    // the incline of the test above cut into 5 cm walls: the disc crosses about eight
+    // shared vertices, where its contact passes from one wall to the next. The shear
+    // force goes with it; were it reset, the disc would slip at each vertex.
+    const double kn = 1e5, mu = 0.3, beta = 30 * pi / 180, piece = 0.05;
+    DomainOptions o;
+    o.gravity = Vec2(0, -g);
+    Domain<> d(LinearContact::params{kn, kn, mu, 0.3}, o);
+    const Vec2 down(std::cos(beta), -std::sin(beta)), up_n(std::sin(beta), std::cos(beta));
+    for (int k = 0; k < 40; ++k) d.add_wall((k * piece - 0.2) * down, ((k + 1) * piece - 0.2) * down);
+    const double m = disc_mass(), delta = m * g * std::cos(beta) / kn;
+    const Vec2 x0 = (R - delta) * up_n;
+    d.add_disc(x0, R, rho);
+    const double a = test::incline_acceleration(d, down);
+    const double a_exact = 2.0 / 3.0 * g * std::sin(beta);
+    const double travelled = (d.position(0) - x0).dot(down);
+    const double slip = std::abs(d.velocity(0).dot(down) + d.spin(0) * (R - delta)) / d.velocity(0).norm();
+    std::printf("[dem] rolling disc over %.0f wall vertices: a = %.6f m/s^2 vs %.6f (error %.2e), slip %.2e of v\n",
+                std::floor(travelled / piece), a, a_exact, rel(a, a_exact), slip);
+    REQUIRE(travelled > 6 * piece);
+    CHECK(rel(a, a_exact) < 0.01);
+    CHECK(slip < 1e-3);
+}
+
 TEST_CASE("two-pebble clump on an incline: at rest while tan beta <= mu, sliding beyond", "[dem][incline][clump]") {
     const double kn = 1e5, mu = 0.5;
     const auto shape = dem::two_pebble_clump(R, 1.2 * R);

@@ -1576,7 +1576,10 @@ private:
                 const WallKinematics& wk = walls_.now[pw_[k].wall];
                 hits_.push_back({pw_[k].wall, disc_segment_contact(xp, r, wk.a, wk.b), true});
             }
-            if (k1 - k0 > 1) keep_one_contact_per_vertex(hits_, walls_.now, 1e-6 * r);
+            if (k1 - k0 > 1) {
+                keep_one_contact_per_vertex(hits_, walls_.now, 1e-6 * r);
+                hand_over(k0, k1, 1e-6 * r);
+            }
             const index_t b = pebbles_.body[p];
             for (std::size_t k = k0; k < k1; ++k) {
                 WallPair& c = pw_[k];
@@ -1629,6 +1632,34 @@ private:
                 set_shear_force(c, cf.shear);
             }
             k0 = k1;
+        }
+    }
+
+    /// A contact that passes from one wall of a chain to the next (across their shared
+    /// vertex) keeps its state: the wall contact that ended hands its shear spring and last
+    /// forces to the one that began, and neither counts as a release or an onset. hits_
+    /// holds the pass's geometry of the pebble's candidates pw_[k0, k1).
+    void hand_over(std::size_t k0, std::size_t k1, real tol) noexcept {
+        const auto now = [&](std::size_t k) { return hits_[k - k0].geometry.touching && hits_[k - k0].keep; };
+        for (std::size_t k = k0; k < k1; ++k) {
+            WallPair& from = pw_[k];
+            if (!from.touching || now(k)) continue;
+            const WallKinematics& wa = walls_.now[from.wall];
+            for (std::size_t q = k0; q < k1; ++q) {
+                WallPair& to = pw_[q];
+                if (q == k || to.touching || !now(q)) continue;
+                const WallKinematics& wb = walls_.now[to.wall];
+                if (!detail::wall_has_vertex(wb, wa.a, tol) && !detail::wall_has_vertex(wb, wa.b, tol)) continue;
+                to.s = from.s;
+                to.fn = from.fn;
+                set_shear_force(to, shear_force_of(from));
+                to.touching = true;
+                from.s = law_state{};
+                from.touching = false;
+                from.fn = 0;
+                set_shear_force(from, 0);
+                break;
+            }
         }
     }
 
