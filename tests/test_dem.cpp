@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <numbers>
 #include <random>
@@ -550,6 +551,31 @@ TEST_CASE("a step above the stable one is refused; a run beyond the measured lim
         CHECK(msg.find("body") != std::string::npos);
     }
     CHECK(stopped);
+}
+
+TEST_CASE("the first disc that moves too far or turns non-finite in a step is the one named", "[dem][stability]") {
+    // a row of free discs, far apart: the step is refused for the disc the test spoils,
+    // on one thread and on the threads of the run
+    const auto row = [] {
+        Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0});
+        for (int k = 0; k < 3000; ++k) d.add_disc(Vec2(10 * R * k, 0), R, rho);
+        d.compute_forces();
+        return d;
+    };
+    const double dt = 1e-4;
+    {
+        Domain<> d = row();
+        d.step(dt);
+        d.set_velocity(2345, Vec2(2 * R / dt, 0));  // two radii in one step
+        d.set_velocity(2900, Vec2(3 * R / dt, 0));
+        CHECK_THROWS_WITH(d.step(dt), Catch::Contains("body 2345 moved") && Catch::Contains("more than its radius"));
+    }
+    {
+        Domain<> d = row();
+        d.step(dt);
+        d.set_spin(1777, std::numeric_limits<double>::infinity());
+        CHECK_THROWS_WITH(d.step(dt), Catch::Contains("body 1777 has a non-finite state"));
+    }
 }
 
 TEST_CASE("a disc that goes through a wall is reported as tunnelling", "[dem][stability]") {
