@@ -18,7 +18,8 @@
 // root, or /work/shared/peers), DFCOUPLE_LAMMPS (the binary, default lmp),
 // DFCOUPLE_DENSE_N (a comma-free single N to run alone, e.g. for profiling),
 // DFCOUPLE_DENSE_NO_LAMMPS=1 (our side only), DFCOUPLE_DENSE_REPEAT (default 1: runs of
-// each code per N, the fastest loop reported; the end state is the same in every run).
+// each code per N, taken in turns, the fastest loop reported; the end state is the same
+// in every run).
 // OMP_NUM_THREADS sets our side's threads (the record's "threads"; dem::Domain's pair
 // pass and body loops use OpenMP); LAMMPS runs serial (one MPI rank) in every case.
 #include <sys/resource.h>
@@ -244,9 +245,16 @@ int main() try {
             bench::note("bench_dem_dense: {} not found, skipped\n", data.string());
             continue;
         }
-        bench::note("bench_dem_dense: N = {}, {} steps: dfcouple ...\n", n, steps);
+        bench::note("bench_dem_dense: N = {}, {} steps: dfcouple{} ...\n", n, steps, with_lammps ? " and LAMMPS" : "");
         EndState ours = run_dfcouple(data, steps);
-        for (int k = 1; k < repeats; ++k) ours.loop_s = std::min(ours.loop_s, run_dfcouple(data, steps).loop_s);
+        std::optional<EndState> peer;
+        if (with_lammps) peer = run_lammps(peers, data, steps);
+        // repeats alternate between the codes, so that both see the same spells of a shared machine
+        for (int k = 1; k < repeats; ++k) {
+            ours.loop_s = std::min(ours.loop_s, run_dfcouple(data, steps).loop_s);
+            if (peer)
+                if (const auto again = run_lammps(peers, data, steps)) peer->loop_s = std::min(peer->loop_s, again->loop_s);
+        }
         std::optional<double> m_ours, m_ours_end;
         if (prev_ours) {
             m_ours = (ours.peak_bytes - prev_ours->second) / static_cast<double>(n - prev_ours->first);
@@ -260,14 +268,10 @@ int main() try {
                     "KE {:.4g} J, {} neighbour builds\n",
                     ours.loop_s, 1e9 / ro.rate(), ours.contacts_per_disc, ours.ycm, ours.ke, ours.builds);
         if (!with_lammps) continue;
-        bench::note("bench_dem_dense: N = {}: LAMMPS ...\n", n);
-        auto peer = run_lammps(peers, data, steps);
         if (!peer) {
             all_agree = false;
             continue;
         }
-        for (int k = 1; k < repeats; ++k)
-            if (const auto again = run_lammps(peers, data, steps)) peer->loop_s = std::min(peer->loop_s, again->loop_s);
         std::optional<double> m_peer;
         if (prev_peer) m_peer = (peer->peak_bytes - prev_peer->second) / static_cast<double>(n - prev_peer->first);
         prev_peer = std::pair{n, peer->peak_bytes};

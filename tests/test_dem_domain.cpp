@@ -343,7 +343,9 @@ TEST_CASE("a servo-controlled platen reaches its target stress and holds it", "[
     const double w = NX * 2 * R0;
     d.set_wall(2, {Vec2(w, top + 0.2 * R0), Vec2(0, top + 0.2 * R0), Vec2::Zero(), Vec2::Zero()});
     dem::WallServo servo({2}, {.target_stress = target, .direction = Vec2(0, -1), .max_speed = 0.05});
-    const int steps = 7000, hold = 3000;
+    // the approach takes 3400-4300 steps, depending on the packing (which the rounding of
+    // the settling run decides): 9000 steps leave the last 3000 for the hold
+    const int steps = 9000, hold = 3000;
     std::vector<double> sigma(steps);
     for (int k = 0; k < steps; ++k) {
         d.compute_forces();
