@@ -1284,11 +1284,12 @@ private:
             return 0;
     }
 
-    /// The pebble-pair pass. Serial, or with OpenMP on more than one thread (and not on a
-    /// stiffness-refreshing pass): the contact list is cut into one fixed chunk per thread,
-    /// each thread sums into its own force/torque buffer (thread 0 into the bodies'), and
-    /// the buffers are added per body in thread order. A run is thus deterministic for a
-    /// given thread count; different thread counts differ by the rounding of the sums.
+    /// The pebble-pair pass, after the bodies' sums are reset. Serial, or with OpenMP on
+    /// more than one thread: the contact list is cut into one fixed chunk per thread, each
+    /// thread sums into its own force/torque (and stiffness) buffer (thread 0 into the
+    /// bodies'), and the buffers are added per body in thread order. A run is thus
+    /// deterministic for a given thread count; different thread counts differ by the
+    /// rounding of the sums.
     void pair_contacts() {
 #ifdef _OPENMP
         const int nt = omp_get_max_threads();
