@@ -300,7 +300,6 @@ public:
         const bool discs = discs_ && !dirty_;
         store_displacements();  // a second step without a pass: the displacements add up in du_, dth_
         const BodyPointers h = body_pointers();
-        const bool fast = discs && !Damping::enabled && !h.du && h.at_build;
         real moved2 = 0;  // largest squared pebble displacement since the neighbour build
         std::size_t bad = nb;
         int why = 0;
@@ -321,22 +320,12 @@ public:
                 // the thread's sums in locals: slots next to another thread's would share
                 // a cache line that both write on every body
                 real ed = 0, d2 = 0;
-                if (fast) {  // the static schedule's chunk, by hand
-                    const auto m = static_cast<std::size_t>(omp_get_num_threads());
-                    const std::size_t b0 = nb * t / m, b1 = nb * (t + 1) / m;
-                    const std::size_t b = advance_discs(h, b0, b1, dt, d2);
-                    if (b < b1) {
-                        first[t] = b;
-                        code[t] = refusal(h, b, dt);
-                    }
-                } else {
 #pragma omp for schedule(static)
-                    for (std::size_t b = 0; b < nb; ++b) {
-                        const int c = advance(h, b, dt, discs, ed, d2);
-                        if (c != 0 && first[t] == nb) {
-                            first[t] = b;
-                            code[t] = c;
-                        }
+                for (std::size_t b = 0; b < nb; ++b) {
+                    const int c = advance(h, b, dt, discs, ed, d2);
+                    if (c != 0 && first[t] == nb) {
+                        first[t] = b;
+                        code[t] = c;
                     }
                 }
                 thread_energy_[t].local_damping = ed;
@@ -352,10 +341,7 @@ public:
             }
         } else
 #endif
-        if (fast) {
-            bad = advance_discs(h, 0, nb, dt, moved2);
-            if (bad < nb) why = refusal(h, bad, dt);
-        } else {
+        {
             for (std::size_t b = 0; b < nb; ++b) {
                 why = advance(h, b, dt, discs, energy_.local_damping, moved2);
                 if (why != 0) {
@@ -876,47 +862,6 @@ private:
                 w_pass_.data(),       bodies_.force.data(), bodies_.torque.data(), inverse_.data(),
                 bodies_.radius.data(),
                 p_at_build_.size() == pebbles_.size() ? p_at_build_.data() : nullptr};
-    }
-
-    /// advance() for the bodies [b0, b1) when they are discs without damping, no
-    /// displacements are stored and the positions at the build are known: one loop without
-    /// an exit, which the compiler can vectorise. Returns the first body advance() would
-    /// have refused (after the loop has advanced them all), or b1; d2 as in advance().
-    std::size_t advance_discs(const BodyPointers& h, std::size_t b0, std::size_t b1, real dt, real& d2) noexcept {
-        const real half = 0.5 * dt;
-        bool bad = false;
-        real m2 = d2;
-        for (std::size_t b = b0; b < b1; ++b) {
-            const Vec2 inv = h.inverse[b];
-            const Vec2 acc = inv.x() * h.force[b];
-            const real alpha = inv.y() * h.torque[b];
-            const Vec2 v = h.v[b] + dt * acc;
-            const real w = h.omega[b] + dt * alpha;
-            h.v[b] = v;
-            h.omega[b] = w;
-            h.vp[b] = v + half * acc;
-            h.wp[b] = w + half * alpha;
-            const Vec2 dx = dt * v;
-            const Vec2 x = h.x[b] + dx;
-            const real th = h.theta[b] + dt * w;
-            h.x[b] = x;
-            h.px[b] = x;
-            h.theta[b] = th;
-            const real sum = x.x() + x.y() + v.x() + v.y() + w + th;
-            bad |= !(sum - sum == 0) || dx.squaredNorm() > h.radius[b] * h.radius[b];  // non-finite, or too far
-            m2 = std::max(m2, (x - h.at_build[b]).squaredNorm());
-        }
-        d2 = m2;
-        if (!bad) return b1;
-        for (std::size_t b = b0; b < b1; ++b)
-            if (refusal(h, b, dt) != 0) return b;
-        return b1;
-    }
-    /// Why advance() refuses body b after its update by dt: 1 non-finite, 2 too far, or 0.
-    [[nodiscard]] static int refusal(const BodyPointers& h, std::size_t b, real dt) noexcept {
-        const Vec2 x = h.x[b], v = h.v[b];
-        if (!std::isfinite(x.x() + x.y() + v.x() + v.y() + h.omega[b] + h.theta[b])) return 1;
-        return (dt * v).squaredNorm() > h.radius[b] * h.radius[b] ? 2 : 0;
     }
 
     /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
@@ -1467,10 +1412,8 @@ private:
                 T[bj] -= sj * cn;
                 if constexpr (Stiff) {
                     const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
-                    float kt[3];
-                    BodyStiffness::disc_translational(kn, ks, n, kt);
-                    S[bi].add_disc(kt, ks, si);
-                    S[bj].add_disc(kt, ks, sj);
+                    S[bi].add(kn, ks, n, si * n, 2);
+                    S[bj].add(kn, ks, n, -sj * n, 2);
                 }
                 FL[q] = touching_bit;
                 c.fn = cf.normal;

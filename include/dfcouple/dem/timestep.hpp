@@ -42,16 +42,6 @@ struct BodyStiffness {
         ++contacts;
     }
 
-    /// A contact between two discs, seen from one of them: normal n, arm s n along the
-    /// normal (so r x n = 0 and |r x t| = s), weight 2; `kt` holds the 2 kn n n^T + 2 ks t t^T
-    /// entries (xx, xy, yy) the two discs share (disc_translational()).
-    void add_disc(const float (&kt)[3], real ks, real s) noexcept {
-        kxx += kt[0];
-        kxy += kt[1];
-        kyy += kt[2];
-        krot += static_cast<float>(2 * ks * s * s);
-        ++contacts;
-    }
     /// The sums of another set of contacts (a thread's) added to these.
     void merge(const BodyStiffness& o) noexcept {
         kxx += o.kxx;
@@ -59,13 +49,6 @@ struct BodyStiffness {
         kyy += o.kyy;
         krot += o.krot;
         contacts += o.contacts;
-    }
-    /// 2 (kn n n^T + ks t t^T), t = perp(n), as (xx, xy, yy).
-    static void disc_translational(real kn, real ks, const Vec2& n, float (&kt)[3]) noexcept {
-        const real xx = n.x() * n.x(), xy = n.x() * n.y(), yy = n.y() * n.y();
-        kt[0] = static_cast<float>(2 * (kn * xx + ks * yy));
-        kt[1] = static_cast<float>(2 * (kn - ks) * xy);
-        kt[2] = static_cast<float>(2 * (kn * yy + ks * xx));
     }
 
     /// lambda_max(K_t) / m + k_r / I (1/s^2).
