@@ -95,4 +95,20 @@ EnergyTrace energy_trace(D& d, double dt, long steps, AfterStep&& after_step) {
     return r;
 }
 
+// ---------------------------------------------------------------------------------
+// DEM: a pair sheared kinematically
+// ---------------------------------------------------------------------------------
+
+// One step of two discs driven by their velocities: disc 0 held, disc 1 moving at vt
+// along +y, neither turning (the velocities are reset before every step, so that the
+// imposed relative motion is nearly exact).
+template <class D>
+void shear_step(D& d, double vt, double dt) {
+    d.set_velocity(0, Vec2::Zero());
+    d.set_velocity(1, Vec2(0, vt));
+    d.set_spin(0, 0);
+    d.set_spin(1, 0);
+    d.step(dt);
+}
+
 }  // namespace dfcouple::test

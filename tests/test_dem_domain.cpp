@@ -21,6 +21,7 @@
 #include "dfcouple/dem/output.hpp"
 #include "dfcouple/dem/servo.hpp"
 #include "dfcouple/dem/viscous_hooke.hpp"
+#include "fixtures.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -190,11 +191,7 @@ TEST_CASE("a bonded pair sheared breaks at the shear strength, then slides as th
     REQUIRE(d.bond_count() == 1);
     double peak = 0, last = 0;
     for (int k = 0; k < 12000; ++k) {
-        d.set_velocity(0, Vec2::Zero());
-        d.set_velocity(1, Vec2(0, vt));
-        d.set_spin(0, 0);
-        d.set_spin(1, 0);
-        d.step(s.dt);
+        test::shear_step(d, vt, s.dt);
         const Vec2 n = (d.position(1) - d.position(0)).normalized();
         last = std::abs(cross(n, d.force(1)));
         if (d.bond_count() == 1) peak = std::max(peak, last);

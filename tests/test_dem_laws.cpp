@@ -10,6 +10,7 @@
 #include "dfcouple/dem/bonded_contact.hpp"
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/hertz_mindlin.hpp"
+#include "fixtures.hpp"
 
 using namespace dfcouple;
 using dem::BondedContact;
@@ -258,11 +259,7 @@ TEST_CASE("contact bond in dem::Domain: an overlapping bonded pair sheared apart
     d.add_disc(Vec2(2 * R - delta, 0), R, rho);
     double peak = 0, last = 0;
     for (int k = 0; k < 12000; ++k) {
-        d.set_velocity(0, Vec2::Zero());
-        d.set_velocity(1, Vec2(0, vt));
-        d.set_spin(0, 0);
-        d.set_spin(1, 0);
-        d.step(dt);
+        test::shear_step(d, vt, dt);
         const Vec2 f = d.bodies().force[1];  // +F^[C] on the second disc
         const Vec2 n = (d.position(1) - d.position(0)).normalized();
         last = std::abs(cross(n, f));
