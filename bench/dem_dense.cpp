@@ -54,6 +54,7 @@ namespace {
 
 constexpr const char* bench_name = "dem_dense";
 constexpr double rho = 2650, g = 9.81, dt = 1.3356556e-5, skin = 1e-3;
+constexpr long sort_every = 1000;  ///< steps between renumberings of the bodies (LAMMPS: atom_modify sort 1000)
 constexpr dem::ViscousHooke::params law{4.2e6, 2.1e6, 5973.74, 0.75};
 
 struct EndState {
@@ -112,10 +113,16 @@ EndState run_dfcouple(const fs::path& data, long steps) {
         d.reserve(in.discs.size());
         for (const dem::LammpsDisc& a : in.discs) d.add_disc(a.x, a.radius, rho, a.v, a.omega);
     }
+    // bodies renumbered in bin order (sort_bodies) before the setup and every sort_every steps
+    // in the loop, as LAMMPS sorts its atoms (atom_modify sort, every 1000 steps by default)
+    d.sort_bodies();
     d.compute_forces();  // the first build outside the loop, as LAMMPS's setup
     bench::Timer t;
     d.integrate(dt);
-    for (long s = 1; s < steps; ++s) d.step(dt);
+    for (long s = 1; s < steps; ++s) {
+        if (s % sort_every == 0) d.sort_bodies();
+        d.step(dt);
+    }
     r.loop_s = t.seconds();
     d.compute_forces();  // the end state's contacts
     const std::size_t n = d.body_count();

@@ -667,3 +667,95 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
     WARN("built without OpenMP: only the repeatability of a serial run is checked");
 #endif
 }
+
+TEST_CASE("sort_bodies renumbers the bodies in bin order; the run goes on with the same physics", "[dem][sort]") {
+    // the save/restore scene in shuffled order: discs, a clump, walls, a servo, bonds with history
+    DomainOptions o;
+    o.gravity = Vec2(0, -9.81);
+    DampedDomain d(packing_law, o, {0.3});
+    {
+        DampedDomain lattice(packing_law);
+        add_lattice(lattice, 12, 12, R0, RHO, 5);
+        std::vector<std::size_t> order(lattice.body_count());
+        for (std::size_t b = 0; b < order.size(); ++b) order[b] = b;
+        std::shuffle(order.begin(), order.end(), std::mt19937_64(3));
+        for (std::size_t b : order) d.add_disc(lattice.position(b), lattice.bodies().radius[b], RHO);
+    }
+    dem::ClumpTemplate two;
+    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
+    d.add_clump(two, Vec2(0.12, 0.27), 0.3, RHO);
+    const double w = 12 * 2 * R0, h = 12 * 2 * R0 + 6 * R0;
+    add_box(d, w, h);
+    d.compute_forces();
+    const double dt = 0.2 * d.critical_dt();
+    dem::WallServo servo({2}, {.target_stress = 2e3, .direction = Vec2(0, -1), .max_speed = 0.05});
+    auto run = [&](DampedDomain& x, dem::WallServo& s, int n) {
+        for (int k = 0; k < n; ++k) {
+            x.compute_forces();
+            s.update(x, dt);
+            x.integrate(dt);
+        }
+    };
+    run(d, servo, 1200);
+    d.bond_touching(BondParams{30, 30, 0, 0});
+    run(d, servo, 300);
+    // the mean index distance of the touching pairs: large for the shuffled numbering
+    auto spread = [](const DampedDomain& x) {
+        double s = 0;
+        std::size_t n = 0;
+        x.for_each_contact([&](const ContactInfo& c) {
+            if (c.kind != ContactKind::pebble_pebble) return;
+            s += std::abs(double(c.body1) - double(c.body2));
+            ++n;
+        });
+        return s / double(n);
+    };
+    DampedDomain e = d;
+    dem::WallServo servo_e = servo;
+    const double before = spread(e);
+    const auto map = e.sort_bodies();
+    REQUIRE(map.body.size() == d.body_count());
+    REQUIRE(map.pebble.size() == d.pebble_count());
+    std::vector<bool> seen(map.body.size(), false);
+    for (std::size_t b = 0; b < map.body.size(); ++b) {
+        REQUIRE(map.body[b] < map.body.size());
+        seen[map.body[b]] = true;
+    }
+    CHECK(std::all_of(seen.begin(), seen.end(), [](bool x) { return x; }));  // a permutation
+    for (std::size_t b = 0; b < d.body_count(); ++b) {  // the same bodies, renumbered
+        CHECK(e.position(map.body[b]) == d.position(b));
+        CHECK(e.mass(map.body[b]) == d.mass(b));
+    }
+    for (std::size_t p = 0; p < d.pebble_count(); ++p)
+        CHECK(e.pebbles().body[map.pebble[p]] == map.body[d.pebbles().body[p]]);
+    // the contacts of a pass on a copy: a pass of e's own would consume the onset of new contacts
+    DampedDomain probe = e;
+    probe.compute_forces();
+    const double after = spread(probe);
+    CHECK(after < 0.25 * before);  // neighbours one bin or about one row apart
+    // sorting a sorted domain changes nothing
+    const auto again = e.sort_bodies();
+    bool identity = true;
+    for (std::size_t b = 0; b < again.body.size(); ++b) identity = identity && again.body[b] == b;
+    for (std::size_t p = 0; p < again.pebble.size(); ++p) identity = identity && again.pebble[p] == p;
+    CHECK(identity);
+    const int M = 800;
+    run(d, servo, M);
+    run(e, servo_e, M);
+    double dx = 0, dw = 0;
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        dx = std::max(dx, (e.position(map.body[b]) - d.position(b)).norm());
+        dw = std::max(dw, std::abs(e.spin(map.body[b]) - d.spin(b)));
+    }
+    std::printf("[dem][sort] %zu bodies, %zu bonds, %zu contacts: mean index distance of touching pairs %.1f -> %.1f; "
+                "after %d more steps max |dx| = %.3e m, max |d omega| = %.3e rad/s, friction %.12e vs %.12e J\n",
+                d.body_count(), d.bond_count(), d.contact_count(), before, after, M, dx, dw,
+                d.energy_accounts().friction, e.energy_accounts().friction);
+    CHECK(dx < 1e-9);  // forces summed in another order: rounding only
+    CHECK(dw < 1e-6);
+    CHECK(e.contact_count() == d.contact_count());
+    CHECK(e.bond_count() == d.bond_count());
+    CHECK(e.broken_bond_count() == d.broken_bond_count());
+    CHECK(rel(e.energy_accounts().friction, d.energy_accounts().friction) < 1e-6);
+    CHECK(e.wall(2).a.y() == Approx(d.wall(2).a.y()).epsilon(1e-9));
+}

@@ -244,6 +244,108 @@ public:
         bodies_.omega[b] = omega;
     }
 
+    // --- renumbering -------------------------------------------------------------------
+    /// Renumbers the bodies in bin order, and their pebbles with them (a body's pebbles
+    /// stay consecutive): square bins of the largest body diameter, taken row by row
+    /// along the longer side of the bodies' bounding box, every other row backwards. The
+    /// pair pass walks the bodies in index order, so a contact's two bodies are then near
+    /// in memory and the bodies it needs at a time (about three rows) stay in cache, as
+    /// when LAMMPS sorts its atoms into bins. Contacts keep their history, bonds and walls
+    /// their state; the physics is unchanged, the forces are summed in another order.
+    /// Returns the new index of every old body and pebble. Ties keep the old order, so the
+    /// result is deterministic, and sorting a sorted domain changes nothing. For a packing
+    /// that flows, call it again every few thousand steps (LAMMPS: every 1000).
+    struct Renumbering {
+        std::vector<std::size_t> body;    ///< new index of old body b
+        std::vector<std::size_t> pebble;  ///< new index of old pebble p
+    };
+    Renumbering sort_bodies() {
+        const std::size_t nb = bodies_.size(), np = pebbles_.size();
+        Renumbering out;
+        out.body.resize(nb);
+        out.pebble.resize(np);
+        if (nb == 0) return out;
+        Vec2 lo = bodies_.x[0], hi = bodies_.x[0];
+        real bin = 0;
+        for (std::size_t b = 0; b < nb; ++b) {
+            lo = lo.cwiseMin(bodies_.x[b]);
+            hi = hi.cwiseMax(bodies_.x[b]);
+            bin = std::max(bin, 2 * bodies_.radius[b]);
+        }
+        const int along = hi.x() - lo.x() >= hi.y() - lo.y() ? 0 : 1;  // rows along the longer side
+        const auto cell = [&](const Vec2& x, int axis) {  // >= 0, finite: positions are checked
+            return static_cast<std::uint64_t>(std::min((x[axis] - lo[axis]) / bin, 1.0e9));
+        };
+        const std::uint64_t per_row = cell(hi, along) + 1;
+        std::vector<std::pair<std::uint64_t, index_t>> key(nb);
+        for (std::size_t b = 0; b < nb; ++b) {
+            const std::uint64_t row = cell(bodies_.x[b], 1 - along), c = cell(bodies_.x[b], along);
+            key[b] = {row * per_row + (row % 2 == 0 ? c : per_row - 1 - c), static_cast<index_t>(b)};
+        }
+        std::sort(key.begin(), key.end());
+        std::vector<index_t> order(nb), porder;  // old index of new body k, of new pebble k
+        porder.reserve(np);
+        for (std::size_t k = 0; k < nb; ++k) {
+            const index_t b = key[k].second;
+            order[k] = b;
+            out.body[b] = k;
+            for (index_t p = bodies_.first_pebble[b]; p < bodies_.first_pebble[b] + bodies_.pebble_count[b]; ++p) {
+                out.pebble[p] = porder.size();
+                porder.push_back(p);
+            }
+        }
+        release(key);
+        const auto by = [](const std::vector<index_t>& o) {
+            return [&o](auto& v) {
+                if (v.size() != o.size()) return;  // not held now (du_, dth_, p_at_build_)
+                std::remove_reference_t<decltype(v)> t(v.size());
+                for (std::size_t k = 0; k < o.size(); ++k) t[k] = v[o[k]];
+                v.swap(t);
+            };
+        };
+        const auto body_perm = by(order);
+        body_perm(bodies_.x); body_perm(bodies_.v); body_perm(bodies_.omega); body_perm(bodies_.theta);
+        body_perm(bodies_.radius); body_perm(bodies_.mass); body_perm(bodies_.inertia); body_perm(bodies_.force);
+        body_perm(bodies_.torque); body_perm(bodies_.pebble_count);
+        body_perm(du_); body_perm(dth_); body_perm(stiff_); body_perm(inverse_); body_perm(v_pass_); body_perm(w_pass_);
+        index_t first = 0;
+        for (std::size_t k = 0; k < nb; ++k) {
+            bodies_.first_pebble[k] = first;
+            first += bodies_.pebble_count[k];
+        }
+        const auto pebble_perm = by(porder);
+        pebble_perm(pebbles_.x); pebble_perm(pebbles_.offset); pebble_perm(pebbles_.radius);
+        pebble_perm(pebbles_.body); pebble_perm(p_at_build_);
+        for (index_t& b : pebbles_.body) b = static_cast<index_t>(out.body[b]);
+        // pairs keep i < j: exchanging the sides leaves a contact-frame state as it is
+        // (n and perp(n) turn over with the force on side 2), so the state moves unchanged
+        const auto renumber = [&out](index_t& i, index_t& j) {
+            i = static_cast<index_t>(out.pebble[i]);
+            j = static_cast<index_t>(out.pebble[j]);
+            if (i > j) std::swap(i, j);
+        };
+        std::vector<index_t> q(pp_.size());
+        for (std::size_t c = 0; c < pp_.size(); ++c) {
+            renumber(pp_[c].i, pp_[c].j);
+            q[c] = static_cast<index_t>(c);
+        }
+        std::sort(q.begin(), q.end(), [this](index_t a, index_t b) {
+            return pair_key(pp_[a].i, pp_[a].j) < pair_key(pp_[b].i, pp_[b].j);
+        });
+        const auto pair_perm = by(q);
+        pair_perm(pp_);
+        pair_perm(ppf_);
+        release(q);
+        for (WallPair& c : pw_) c.pebble = static_cast<index_t>(out.pebble[c.pebble]);
+        std::sort(pw_.begin(), pw_.end(),
+                  [](const WallPair& a, const WallPair& b) { return pair_key(a.pebble, a.wall) < pair_key(b.pebble, b.wall); });
+        for (Bond& b : bonds_) renumber(b.i, b.j);
+        std::sort(bonds_.begin(), bonds_.end(),
+                  [](const Bond& a, const Bond& b) { return pair_key(a.i, a.j) < pair_key(b.i, b.j); });
+        dirty_ = true;  // the next pass rebuilds the neighbour lists and maps the bonds again
+        return out;
+    }
+
     // --- DiscreteDomain -----------------------------------------------------------------
     [[nodiscard]] std::size_t wall_count() const noexcept { return walls_.size(); }
 
