@@ -687,9 +687,10 @@ public:
     // --- contact network ----------------------------------------------------------------
     /// Calls f(const ContactInfo&) for every touching contact of the last force pass and
     /// every intact bond: pebble pairs by (i, j), then bonds by (i, j), then pebble-wall
-    /// contacts by (pebble, wall). Forces are the last pass's; point and normal are
-    /// computed from the positions at the call, so right after compute_forces() the
-    /// snapshot is exact (after integrate() the geometry is one step ahead).
+    /// contacts by (pebble, wall). Shear forces (and a bond's or a wall contact's normal
+    /// force) are the last pass's; point, normal, overlap and a pebble pair's normal force
+    /// are computed at the call (pair_normal_force), so right after compute_forces() the
+    /// snapshot is the last pass's, to rounding (after integrate() one step ahead).
     template <class F>
         requires std::is_invocable_v<F&, const ContactInfo&>
     void for_each_contact(F&& f) const {
@@ -712,7 +713,8 @@ public:
             f(static_cast<const ContactInfo&>(ci));
         };
         for (std::size_t q = 0; q < pp_.size(); ++q)
-            if (ppf_[q] == touching_bit) pair_info(pp_[q].i, pp_[q].j, pp_[q].fn, shear_force_of(pp_[q]), false);
+            if (ppf_[q] == touching_bit)
+                pair_info(pp_[q].i, pp_[q].j, pair_normal_force(pp_[q]), shear_force_of(pp_[q]), false);
         for (const Bond& b : bonds_) pair_info(b.i, b.j, b.fn, b.fs, true);
         for (const WallPair& c : pw_) {
             if (!c.touching) continue;
@@ -760,7 +762,7 @@ public:
             }
         };
         for (std::size_t q = 0; q < pp_.size(); ++q)
-            if (ppf_[q] == touching_bit) add(pp_[q].fn, shear_force_of(pp_[q]), pair_overlap(pp_[q]));
+            if (ppf_[q] == touching_bit) add(pair_normal_force(pp_[q]), shear_force_of(pp_[q]), pair_overlap(pp_[q]));
         for (const Bond& b : bonds_) add(b.fn, b.fs, b.overlap);
         for (const WallPair& c : pw_)
             if (c.touching) add(c.fn, shear_force_of(c), c.overlap);
@@ -818,7 +820,7 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t state_version = 4;  // 4: unpassed_, du_/dth_ only when stored
+    static constexpr std::uint32_t state_version = 5;  // 4: unpassed_, du_/dth_ only when stored; 5: no fn in pairs
 
     /// One list of the members, for writing (W = StateWriter, D = const Domain) and
     /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
@@ -889,19 +891,31 @@ private:
     struct NoSlot {};
     using shear_slot = std::conditional_t<has_shear_state, NoSlot, real>;
 
-    /// A candidate pebble pair: no padding for the common laws (24 bytes with a shear
-    /// state); its flags are in ppf_ (touching_bit, bonded_bit), its overlap is
-    /// recomputed from the positions where it is reported.
+    /// A candidate pebble pair: no padding for the common laws (16 bytes with a shear
+    /// state); its flags are in ppf_ (touching_bit, bonded_bit); its overlap and normal
+    /// force are recomputed where they are reported (pair_overlap, pair_normal_force).
     struct PairContact {
         index_t i = 0, j = 0;  ///< pebbles, i < j
         law_state s{};
-        real fn = 0;           ///< F^[C] . n of the last pass (0 when not touching)
         [[no_unique_address]] shear_slot fs{};  ///< F^[C] . perp(n), for laws without state.shear
     };
     static constexpr std::uint8_t touching_bit = 1;  ///< in contact at the last pass
     static constexpr std::uint8_t bonded_bit = 2;    ///< an intact bond holds the pair: the bond pass evaluates it
     [[nodiscard]] real pair_overlap(const PairContact& c) const noexcept {
         return pebbles_.radius[c.i] + pebbles_.radius[c.j] - (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
+    }
+    /// F^[C] . n of a pair: the law at the current positions and the velocities at the
+    /// pass, with the state the last pass left and no further shear increment. Between
+    /// compute_forces() and integrate() that is the last pass's value (to rounding).
+    [[nodiscard]] real pair_normal_force(const PairContact& c) const noexcept {
+        const Vec2 d = pebbles_.x[c.j] - pebbles_.x[c.i];
+        const real dist = d.norm();
+        if (!(dist > 0)) return 0;
+        Vec2 ai, aj;
+        ContactKinematics k = pair_kinematics(c.i, c.j, Vec2(d / dist), pair_overlap(c), ai, aj);
+        k.displacement = Vec2::Zero();
+        law_state s = c.s;
+        return Law::force(law_, s, k).normal;
     }
     struct WallPair {
         index_t pebble = 0, wall = 0;
@@ -1091,7 +1105,7 @@ private:
                 fresh.push_back(pp_[o]);
                 fresh_flags.push_back(ppf_[o]);
             } else {
-                fresh.push_back(PairContact{c.i, c.j, law_state{}, 0, shear_slot{}});
+                fresh.push_back(PairContact{c.i, c.j, law_state{}, shear_slot{}});
                 fresh_flags.push_back(0);
             }
         }
@@ -1140,7 +1154,6 @@ private:
             PairContact& c = pp_[b.pair];
             ppf_[b.pair] = bonded_bit;
             c.s = law_state{};
-            c.fn = 0;
             set_shear_force(c, 0);
         }
     }
@@ -1429,7 +1442,6 @@ private:
         if (d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2), F, T);
         c.s = law_state{};
         flags = 0;
-        c.fn = 0;
         set_shear_force(c, 0);
     }
 
@@ -1518,7 +1530,6 @@ private:
                     S[bj].add(kn, ks, n, -sj * n, 2);
                 }
                 FL[q] = touching_bit;
-                c.fn = cf.normal;
                 set_shear_force(c, cf.shear);
             }
         }
@@ -1569,7 +1580,6 @@ private:
                 S[bj].add(kn, ks, n, aj, 2);
             }
             FL[q] = touching_bit;
-            c.fn = cf.normal;
             set_shear_force(c, cf.shear);
         }
     }
@@ -1654,7 +1664,6 @@ private:
                 PairContact& c = pp_[b.pair];
                 ppf_[b.pair] = overlap > 0 ? touching_bit : 0;
                 c.s = s;
-                c.fn = cf.normal;
                 set_shear_force(c, cf.shear);
             }
             b.i = b.j = no_pair;  // removed below
