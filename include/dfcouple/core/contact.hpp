@@ -24,6 +24,28 @@ struct ContactKinematics {
     real dt = 0;                       ///< the step (s)
 };
 
+/// The same kinematics resolved in the contact frame (n, t = perp(n)). A law may offer
+/// `force_in_frame(params, state, const ContactFrame&)` beside `force()` (which then
+/// resolves its ContactKinematics with ContactFrame::of): dem::Domain's disc pass builds
+/// the frame directly, so the vector parts a law does not read are never computed.
+struct ContactFrame {
+    real overlap = 0;
+    Vec2 normal = Vec2::UnitY();
+    real normal_velocity = 0;      ///< V . n (m/s), < 0 while closing
+    real shear_velocity = 0;       ///< V . t (m/s)
+    real normal_displacement = 0;  ///< increment . n (m)
+    real shear_displacement = 0;   ///< increment . t (m), for the shear spring
+    real mass = 0;
+    real radius = 0;
+    real dt = 0;
+
+    [[nodiscard]] static ContactFrame of(const ContactKinematics& k) noexcept {
+        const Vec2 t = perp(k.normal);
+        return {k.overlap,          k.normal,           k.velocity.dot(k.normal), k.velocity.dot(t),
+                k.displacement.dot(k.normal), k.displacement.dot(t), k.mass, k.radius, k.dt};
+    }
+};
+
 /// Result of one contact law evaluation.
 struct ContactForce {
     Vec2 force = Vec2::Zero();  ///< F^[C]: force the particle exerts on the other body (N)
@@ -37,11 +59,10 @@ struct ContactForce {
 /// clipped), the shear spring of tangent stiffness kt updated incrementally from the
 /// relative displacement, the Coulomb limit mu |F_n|, and F^[C] assembled.
 [[nodiscard]] inline ContactForce spring_contact_force(real fn, real kn, real kt, real mu, real damping, real& shear,
-                                                       const ContactKinematics& k) noexcept {
+                                                       const ContactFrame& k) noexcept {
     ContactForce out;
-    const Vec2 t = perp(k.normal);
-    if (damping > 0) fn -= 2 * damping * std::sqrt(kn * k.mass) * k.velocity.dot(k.normal);  // closing adds compression
-    shear -= kt * k.displacement.dot(t);
+    if (damping > 0) fn -= 2 * damping * std::sqrt(kn * k.mass) * k.normal_velocity;  // closing adds compression
+    shear -= kt * k.shear_displacement;
     const real limit = mu * std::abs(fn);
     if (std::abs(shear) > limit) {
         shear = std::copysign(limit, shear);
@@ -49,7 +70,7 @@ struct ContactForce {
     }
     out.normal = fn;
     out.shear = shear;
-    out.force = fn * k.normal + shear * t;
+    out.force = fn * k.normal + shear * perp(k.normal);
     return out;
 }
 

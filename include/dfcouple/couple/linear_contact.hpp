@@ -33,13 +33,16 @@ struct LinearContact {
 
     /// F^[C] on the other body. The dashpot is not clipped: with damping the total
     /// normal force may briefly pull (as LAMMPS's hooke); the Coulomb cap uses it.
-    [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+    [[nodiscard]] static ContactForce force_in_frame(const params& p, state& s, const ContactFrame& k) noexcept {
         if (k.overlap <= 0) {
             s.shear = 0;
             return {};
         }
         // Eq. 2, then the dashpot, shear spring (Eqs. 8-11) and Coulomb limit mu |F_n| (Eq. 12)
         return spring_contact_force(p.kn * k.overlap, p.kn, p.ks, p.mu, p.damping, s.shear, k);
+    }
+    [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+        return force_in_frame(p, s, ContactFrame::of(k));
     }
 
     /// Elastic energy stored in the contact (J): normal and shear springs.

@@ -883,6 +883,10 @@ private:
     static constexpr index_t no_pair = std::numeric_limits<index_t>::max();
     /// Fewer pairs or bodies than this run serially: a parallel region costs more.
     static constexpr std::size_t parallel_min = 2048;
+    /// The law evaluates from the contact frame too (ContactFrame, force_in_frame).
+    static constexpr bool frame_law = requires(const law_params& p, law_state& s, const ContactFrame& f) {
+        { Law::force_in_frame(p, s, f) } -> std::same_as<ContactForce>;
+    };
     static constexpr bool has_shear_state = requires(law_state s) {
         { s.shear } -> std::convertible_to<real>;
     };
@@ -1508,7 +1512,26 @@ private:
                 k.radius = ri * rj / reach;
                 k.dt = dt;
                 const real shear_old = shear_of(c.s);
-                const ContactForce cf = Law::force(law, c.s, k);
+                ContactForce cf;
+                if constexpr (frame_law) {
+                    // the frame straight from the bodies: the spins' parts lie along t alone,
+                    // so a law that reads V . n and du . t needs neither the spins' rates
+                    // nor the full vectors (k's vectors are then left unused, and not computed)
+                    const Vec2 dv = VP[bj] - VP[bi], du = D.du[bj] - D.du[bi];
+                    ContactFrame fr;
+                    fr.overlap = overlap;
+                    fr.normal = n;
+                    fr.normal_velocity = dv.dot(n);
+                    fr.shear_velocity = dv.dot(t) - (WP[bj] * sj + WP[bi] * si);
+                    fr.normal_displacement = D.scale * du.dot(n);
+                    fr.shear_displacement = D.scale * (du.dot(t) - (D.dth[bj] * sj + D.dth[bi] * si));
+                    fr.mass = k.mass;
+                    fr.radius = k.radius;
+                    fr.dt = dt;
+                    cf = Law::force_in_frame(law, c.s, fr);
+                } else {
+                    cf = Law::force(law, c.s, k);
+                }
                 Vec2 f = cf.force;
                 if constexpr (Extras) {
                     if (books) account(E, law, shear_old, k, cf);

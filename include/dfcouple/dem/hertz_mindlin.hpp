@@ -76,6 +76,9 @@ struct HertzMindlin {
 
     /// F^[C] on the other body.
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+        return force_in_frame(p, s, ContactFrame::of(k));
+    }
+    [[nodiscard]] static ContactForce force_in_frame(const params& p, state& s, const ContactFrame& k) noexcept {
         if (!(k.overlap > 0)) {
             s.shear = 0;
             return {};

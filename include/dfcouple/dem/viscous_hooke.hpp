@@ -40,16 +40,14 @@ struct ViscousHooke {
     [[nodiscard]] static real normal_stiffness(const params& p, const ContactKinematics& /*k*/) noexcept { return p.kn; }
     [[nodiscard]] static real shear_stiffness(const params& p, const ContactKinematics& /*k*/) noexcept { return p.kt; }
 
-    [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+    [[nodiscard]] static ContactForce force_in_frame(const params& p, state& s, const ContactFrame& k) noexcept {
         ContactForce out;
         if (k.overlap <= 0) {
             s.shear = 0;
             return out;
         }
-        const Vec2 n = k.normal;
-        const Vec2 t(-n.y(), n.x());
-        const real fn = p.kn * k.overlap - k.mass * p.gamma_n * (k.velocity.x() * n.x() + k.velocity.y() * n.y());
-        real fs = s.shear - p.kt * (k.displacement.x() * t.x() + k.displacement.y() * t.y());
+        const real fn = p.kn * k.overlap - k.mass * p.gamma_n * k.normal_velocity;
+        real fs = s.shear - p.kt * k.shear_displacement;
         const real limit = p.mu * std::abs(fn);
         if (std::abs(fs) > limit) {
             fs = std::copysign(limit, fs);
@@ -58,8 +56,11 @@ struct ViscousHooke {
         s.shear = fs;
         out.normal = fn;
         out.shear = fs;
-        out.force = fn * n + fs * t;
+        out.force = fn * k.normal + fs * perp(k.normal);
         return out;
+    }
+    [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
+        return force_in_frame(p, s, ContactFrame::of(k));
     }
 
     /// Elastic energy stored in the contact (J): normal and shear springs.
