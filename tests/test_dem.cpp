@@ -303,7 +303,7 @@ TEST_CASE("clump mass properties of overlapping discs against the lens formulas"
     d.add_clump(shape, Vec2(1, 2), 0.3, rho);
     CHECK(rel(d.mass(0), rho * 0.5 * eq.area) < 1e-14);
     CHECK(rel(d.inertia(0), rho * 0.5 * eq.polar) < 1e-14);
-    CHECK((d.pebbles().x[0] + d.pebbles().x[1] - 2 * Vec2(1, 2)).norm() < 1e-14);
+    CHECK((d.pebble_positions()[0] + d.pebble_positions()[1] - 2 * Vec2(1, 2)).norm() < 1e-14);
 
     // three pebbles in a chain, the outer two apart: union = sum - two lenses (exact)
     const dem::Pebble a{Vec2(0, 0), R}, b{Vec2(1.5 * R, 0), R}, c{Vec2(3.0 * R, 0.2 * R), R};

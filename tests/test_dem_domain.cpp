@@ -451,19 +451,19 @@ TEST_CASE("particles and the contact force network written as VTK PolyData", "[d
     // what the files must hold, computed here independently of output.hpp
     std::FILE* f = std::fopen((dir / "expected.txt").string().c_str(), "w");
     REQUIRE(f);
-    const auto& P = d.pebbles();
+    const auto X = d.pebble_positions();
     const auto& B = d.bodies();
     std::vector<double> pts, rad, vel, spin, body;
-    for (std::size_t i = 0; i < P.size(); ++i) {
-        const std::size_t b = P.body[i];
-        pts.insert(pts.end(), {P.x[i].x(), P.x[i].y(), 0.0});
-        rad.push_back(P.radius[i]);
-        const Vec2 v = B.v[b] + cross(B.omega[b], Vec2(P.x[i] - B.x[b]));
+    for (std::size_t i = 0; i < X.size(); ++i) {
+        const std::size_t b = d.pebble_body(i);
+        pts.insert(pts.end(), {X[i].x(), X[i].y(), 0.0});
+        rad.push_back(d.pebble_radii()[i]);
+        const Vec2 v = B.v[b] + cross(B.omega[b], Vec2(X[i] - B.x[b]));
         vel.insert(vel.end(), {v.x(), v.y(), 0.0});
         spin.push_back(B.omega[b]);
         body.push_back(static_cast<double>(b));
     }
-    std::fprintf(f, "file particles.vtp %zu %zu\n", P.size(), P.size());
+    std::fprintf(f, "file particles.vtp %zu %zu\n", X.size(), X.size());
     put_array(f, "points", "xyz", 3, pts);
     put_array(f, "point", "radius", 1, rad);
     put_array(f, "point", "velocity", 3, vel);
@@ -727,7 +727,7 @@ TEST_CASE("sort_bodies renumbers the bodies in bin order; the run goes on with t
         CHECK(e.mass(map.body[b]) == d.mass(b));
     }
     for (std::size_t p = 0; p < d.pebble_count(); ++p)
-        CHECK(e.pebbles().body[map.pebble[p]] == map.body[d.pebbles().body[p]]);
+        CHECK(e.pebble_body(map.pebble[p]) == map.body[d.pebble_body(p)]);
     // the contacts of a pass on a copy: a pass of e's own would consume the onset of new contacts
     DampedDomain probe = e;
     probe.compute_forces();

@@ -156,10 +156,9 @@ public:
     }
 
     // --- building ---------------------------------------------------------------------
-    /// Room for `bodies` bodies of `pebbles` pebbles in all (0: one per body) without
-    /// regrowing the per-body arrays: a large assembly then holds no spare capacity.
+    /// Room for `bodies` bodies and, when clumps are coming, `pebbles` pebbles in all,
+    /// without regrowing the arrays: a large assembly then holds no spare capacity.
     void reserve(std::size_t bodies, std::size_t pebbles = 0) {
-        if (pebbles == 0) pebbles = bodies;
         for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force, &v_pass_}) v->reserve(bodies);
         for (auto* v : {&bodies_.omega, &bodies_.theta, &bodies_.radius, &bodies_.mass, &bodies_.inertia,
                         &bodies_.torque, &w_pass_})
@@ -168,11 +167,13 @@ public:
         bodies_.pebble_count.reserve(bodies);
         stiff_.reserve(bodies);
         inverse_.reserve(bodies);
-        pebbles_.x.reserve(pebbles);
-        pebbles_.offset.reserve(pebbles);
-        pebbles_.radius.reserve(pebbles);
-        pebbles_.body.reserve(pebbles);
-        p_at_build_.reserve(pebbles);
+        if (pebbles > 0) {  // discs alone keep no pebble arrays (implicit_)
+            pebbles_.x.reserve(pebbles);
+            pebbles_.offset.reserve(pebbles);
+            pebbles_.radius.reserve(pebbles);
+            pebbles_.body.reserve(pebbles);
+        }
+        p_at_build_.reserve(std::max(bodies, pebbles));
     }
 
     /// A disc of radius r and density rho (kg/m^3) centred at x; returns its body index.
@@ -182,8 +183,8 @@ public:
         check_point("dem::Domain disc centre", x);
         const real m = density * opt_.thickness * std::numbers::pi * radius * radius;
         const auto b = static_cast<index_t>(bodies_.size());
-        bodies_.push(x, v, omega, 0, radius, m, 0.5 * m * radius * radius, static_cast<index_t>(pebbles_.size()), 1);
-        pebbles_.push(x, Vec2::Zero(), radius, b);
+        bodies_.push(x, v, omega, 0, radius, m, 0.5 * m * radius * radius, static_cast<index_t>(pebble_count()), 1);
+        if (!implicit_) pebbles_.push(x, Vec2::Zero(), radius, b);
         grow_body_arrays();
         dirty_ = true;
         return b;
@@ -202,6 +203,7 @@ public:
         const real j = density * opt_.thickness * ap.polar;
         real bound = 0;
         for (const Pebble& p : shape.pebbles) bound = std::max(bound, (p.centre - ap.centroid).norm() + p.radius);
+        make_pebbles_explicit();
         const auto b = static_cast<index_t>(bodies_.size());
         bodies_.push(x, v, omega, angle, bound, m, j, static_cast<index_t>(pebbles_.size()),
                      static_cast<index_t>(shape.pebbles.size()));
@@ -260,7 +262,7 @@ public:
         std::vector<std::size_t> pebble;  ///< new index of old pebble p
     };
     Renumbering sort_bodies() {
-        const std::size_t nb = bodies_.size(), np = pebbles_.size();
+        const std::size_t nb = bodies_.size(), np = pebble_count();
         Renumbering out;
         out.body.resize(nb);
         out.pebble.resize(np);
@@ -313,7 +315,7 @@ public:
             bodies_.first_pebble[k] = first;
             first += bodies_.pebble_count[k];
         }
-        const auto pebble_perm = by(porder);
+        const auto pebble_perm = by(porder);  // empty pebble arrays (implicit_) stay empty
         pebble_perm(pebbles_.x); pebble_perm(pebbles_.offset); pebble_perm(pebbles_.radius);
         pebble_perm(pebbles_.body); pebble_perm(p_at_build_);
         for (index_t& b : pebbles_.body) b = static_cast<index_t>(out.body[b]);
@@ -399,7 +401,7 @@ public:
             }
         }
         const std::size_t nb = bodies_.size();
-        const bool discs = discs_ && !dirty_;
+        const bool discs = implicit_ || (discs_ && !dirty_);
         store_displacements();  // a second step without a pass: the displacements add up in du_, dth_
         const BodyPointers h = body_pointers();
         real moved2 = 0;  // largest squared pebble displacement since the neighbour build
@@ -495,9 +497,27 @@ public:
 
     // --- state --------------------------------------------------------------------------
     [[nodiscard]] std::size_t body_count() const noexcept { return bodies_.size(); }
-    [[nodiscard]] std::size_t pebble_count() const noexcept { return pebbles_.size(); }
+    [[nodiscard]] std::size_t pebble_count() const noexcept { return implicit_ ? bodies_.size() : pebbles_.size(); }
     [[nodiscard]] const BodyArrays& bodies() const noexcept { return bodies_; }
-    [[nodiscard]] const PebbleArrays& pebbles() const noexcept { return pebbles_; }
+    /// The pebbles' centres and radii, pebble_count() of each. While every body is a disc
+    /// added by add_disc (no clump yet), pebble p is body p and these are the bodies'
+    /// arrays: the domain keeps no pebble arrays then.
+    [[nodiscard]] std::span<const Vec2> pebble_positions() const noexcept {
+        return implicit_ ? std::span<const Vec2>(bodies_.x) : std::span<const Vec2>(pebbles_.x);
+    }
+    [[nodiscard]] std::span<const real> pebble_radii() const noexcept {
+        return implicit_ ? std::span<const real>(bodies_.radius) : std::span<const real>(pebbles_.radius);
+    }
+    /// The body pebble p belongs to.
+    [[nodiscard]] std::size_t pebble_body(std::size_t p) const {
+        require_index("dem::Domain pebble", p, pebble_count());
+        return pbody(static_cast<index_t>(p));
+    }
+    /// Pebble p's centre in its body's frame, relative to the centre of mass (m).
+    [[nodiscard]] Vec2 pebble_offset(std::size_t p) const {
+        require_index("dem::Domain pebble", p, pebble_count());
+        return implicit_ ? Vec2(Vec2::Zero()) : pebbles_.offset[p];
+    }
     [[nodiscard]] const WallKinematics& wall(std::size_t w) const { return walls_.now.at(w); }
     [[nodiscard]] Vec2 position(std::size_t b) const { return bodies_.x.at(b); }
     [[nodiscard]] Vec2 velocity(std::size_t b) const { return bodies_.v.at(b); }
@@ -619,11 +639,11 @@ public:
     /// any: the bond holds them in tension and shear until it breaks (see bond_pass). A
     /// touching pair keeps its shear force as the bond's. Returns the number of intact bonds.
     std::size_t bond(std::size_t i, std::size_t j, const BondParams& p) {
-        require_index("dem::Domain bond pebble i", i, pebbles_.size());
-        require_index("dem::Domain bond pebble j", j, pebbles_.size());
-        if (pebbles_.body[i] == pebbles_.body[j])
+        require_index("dem::Domain bond pebble i", i, pebble_count());
+        require_index("dem::Domain bond pebble j", j, pebble_count());
+        if (pbody(static_cast<index_t>(i)) == pbody(static_cast<index_t>(j)))
             throw input_error(fmt::format("dfcouple: dem::Domain bond: pebbles {} and {} belong to one body ({})", i, j,
-                                          pebbles_.body[i]));
+                                          pbody(static_cast<index_t>(i))));
         Bond b = make_bond(static_cast<index_t>(std::min(i, j)), static_cast<index_t>(std::max(i, j)), p);
         const std::uint64_t key = pair_key(b.i, b.j);
         const auto it = std::lower_bound(bonds_.begin(), bonds_.end(), key,
@@ -650,9 +670,9 @@ public:
         for (std::size_t q = 0; q < pp_.size(); ++q) {
             const PairContact& c = pp_[q];
             if (ppf_[q] & bonded_bit) continue;
-            const real dist = (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
-            if (dist - pebbles_.radius[c.i] - pebbles_.radius[c.j] > gap) continue;
-            const std::size_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
+            const real dist = (px(c.j) - px(c.i)).norm();
+            if (dist - pr(c.i) - pr(c.j) > gap) continue;
+            const std::size_t bi = pbody(c.i), bj = pbody(c.j);
             if (!keep(bi, bj)) continue;
             fresh.push_back(make_bond(c.i, c.j, p));
             ++added;
@@ -696,16 +716,16 @@ public:
     void for_each_contact(F&& f) const {
         ContactInfo ci;
         const auto pair_info = [&](index_t i, index_t j, real fn, real fs, bool bonded) {
-            const Vec2 d = pebbles_.x[j] - pebbles_.x[i];
+            const Vec2 d = px(j) - px(i);
             const real dist = d.norm();
             ci.kind = ContactKind::pebble_pebble;
             ci.pebble1 = i;
-            ci.body1 = pebbles_.body[i];
+            ci.body1 = pbody(i);
             ci.side2 = j;
-            ci.body2 = pebbles_.body[j];
+            ci.body2 = pbody(j);
             ci.normal = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());
-            ci.overlap = pebbles_.radius[i] + pebbles_.radius[j] - dist;
-            ci.point = pebbles_.x[i] + (pebbles_.radius[i] - 0.5 * ci.overlap) * ci.normal;
+            ci.overlap = pr(i) + pr(j) - dist;
+            ci.point = px(i) + (pr(i) - 0.5 * ci.overlap) * ci.normal;
             ci.normal_force = fn;
             ci.shear_force = fs;
             ci.force = fn * ci.normal + fs * perp(ci.normal);
@@ -719,18 +739,18 @@ public:
         for (const WallPair& c : pw_) {
             if (!c.touching) continue;
             const WallKinematics& wk = walls_.now[c.wall];
-            const Vec2 xp = pebbles_.x[c.pebble];
+            const Vec2 xp = px(c.pebble);
             const SegmentPoint q = closest_on_segment(wk.a, wk.b, xp);
             const Vec2 d = q.point - xp;
             const real dist = d.norm();
             ci.kind = ContactKind::pebble_wall;
             ci.pebble1 = c.pebble;
-            ci.body1 = pebbles_.body[c.pebble];
+            ci.body1 = pbody(c.pebble);
             ci.side2 = c.wall;
             ci.body2 = ContactInfo::no_body;
             ci.point = q.point;
             ci.normal = dist > 0 ? Vec2(d / dist) : Vec2(perp(wk.b - wk.a).normalized());
-            ci.overlap = pebbles_.radius[c.pebble] - dist;
+            ci.overlap = pr(c.pebble) - dist;
             ci.normal_force = c.fn;
             ci.shear_force = shear_force_of(c);
             ci.force = c.fn * ci.normal + ci.shear_force * perp(ci.normal);
@@ -846,6 +866,7 @@ private:
         s.vector(d.pebbles_.offset);
         s.vector(d.pebbles_.radius);
         s.vector(d.pebbles_.body);
+        s.value(d.implicit_);
         s.vector(d.walls_.now);
         s.vector(d.walls_.last);
         s.vector(d.walls_.at_build);
@@ -906,13 +927,13 @@ private:
     static constexpr std::uint8_t touching_bit = 1;  ///< in contact at the last pass
     static constexpr std::uint8_t bonded_bit = 2;    ///< an intact bond holds the pair: the bond pass evaluates it
     [[nodiscard]] real pair_overlap(const PairContact& c) const noexcept {
-        return pebbles_.radius[c.i] + pebbles_.radius[c.j] - (pebbles_.x[c.j] - pebbles_.x[c.i]).norm();
+        return pr(c.i) + pr(c.j) - (px(c.j) - px(c.i)).norm();
     }
     /// F^[C] . n of a pair: the law at the current positions and the velocities at the
     /// pass, with the state the last pass left and no further shear increment. Between
     /// compute_forces() and integrate() that is the last pass's value (to rounding).
     [[nodiscard]] real pair_normal_force(const PairContact& c) const noexcept {
-        const Vec2 d = pebbles_.x[c.j] - pebbles_.x[c.i];
+        const Vec2 d = px(c.j) - px(c.i);
         const real dist = d.norm();
         if (!(dist > 0)) return 0;
         Vec2 ai, aj;
@@ -978,10 +999,10 @@ private:
     [[nodiscard]] BodyPointers body_pointers() noexcept {
         const bool stored = unpassed_ >= 2;
         return {bodies_.x.data(),     bodies_.v.data(),     stored ? du_.data() : nullptr, v_pass_.data(),
-                pebbles_.x.data(),    bodies_.omega.data(), bodies_.theta.data(), stored ? dth_.data() : nullptr,
-                w_pass_.data(),       bodies_.force.data(), bodies_.torque.data(), inverse_.data(),
-                bodies_.radius.data(),
-                p_at_build_.size() == pebbles_.size() ? p_at_build_.data() : nullptr};
+                implicit_ ? nullptr : pebbles_.x.data(), bodies_.omega.data(), bodies_.theta.data(),
+                stored ? dth_.data() : nullptr, w_pass_.data(), bodies_.force.data(), bodies_.torque.data(),
+                inverse_.data(), bodies_.radius.data(),
+                p_at_build_.size() == pebble_count() ? p_at_build_.data() : nullptr};
     }
 
     /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
@@ -1025,7 +1046,7 @@ private:
         if (!std::isfinite(x.x() + x.y() + v.x() + v.y() + w + th)) return 1;
         if (dx.squaredNorm() > h.radius[b] * h.radius[b]) return 2;
         if (discs) {
-            h.px[b] = x;
+            if (h.px) h.px[b] = x;  // no pebble arrays while every body is a disc (implicit_)
             if (h.at_build) d2 = std::max(d2, (x - h.at_build[b]).squaredNorm());
             return 0;
         }
@@ -1045,10 +1066,26 @@ private:
     }
 
     void update_discs() noexcept {
-        discs_ = pebbles_.size() == bodies_.size();
+        discs_ = implicit_ || pebbles_.size() == bodies_.size();
+        if (implicit_) return;
         for (std::size_t b = 0; discs_ && b < bodies_.size(); ++b)
             discs_ = bodies_.first_pebble[b] == b && bodies_.pebble_count[b] == 1 && pebbles_.offset[b].isZero(0) &&
                      pebbles_.radius[b] == bodies_.radius[b];
+    }
+
+    [[nodiscard]] const Vec2& px(index_t p) const noexcept { return implicit_ ? bodies_.x[p] : pebbles_.x[p]; }
+    [[nodiscard]] real pr(index_t p) const noexcept { return implicit_ ? bodies_.radius[p] : pebbles_.radius[p]; }
+    [[nodiscard]] index_t pbody(index_t p) const noexcept { return implicit_ ? p : pebbles_.body[p]; }
+    /// Before the first clump: every disc gets its pebble record (at its centre).
+    void make_pebbles_explicit() {
+        if (!implicit_) return;
+        const std::size_t nb = bodies_.size();
+        pebbles_.x = bodies_.x;
+        pebbles_.offset.assign(nb, Vec2::Zero());
+        pebbles_.radius = bodies_.radius;
+        pebbles_.body.resize(nb);
+        for (std::size_t b = 0; b < nb; ++b) pebbles_.body[b] = static_cast<index_t>(b);
+        implicit_ = false;
     }
 
     [[nodiscard]] bool needs_rebuild() const noexcept {
@@ -1057,8 +1094,8 @@ private:
         real dp = max_moved2_;
         if (!(dp < std::numeric_limits<real>::infinity())) {
             dp = 0;
-            for (std::size_t p = 0; p < pebbles_.size(); ++p)
-                dp = std::max(dp, (pebbles_.x[p] - p_at_build_[p]).squaredNorm());
+            const std::span<const Vec2> x = pebble_positions();
+            for (std::size_t p = 0; p < x.size(); ++p) dp = std::max(dp, (x[p] - p_at_build_[p]).squaredNorm());
         }
         dp = std::sqrt(dp);
         if (dp > half) return true;
@@ -1074,7 +1111,7 @@ private:
             skin_ = opt_.skin;
         } else {
             real rmin = std::numeric_limits<real>::infinity();
-            for (real r : pebbles_.radius) rmin = std::min(rmin, r);
+            for (real r : pebble_radii()) rmin = std::min(rmin, r);
             skin_ = std::isfinite(rmin) ? 0.5 * rmin : 0;
         }
         update_discs();
@@ -1092,7 +1129,8 @@ private:
         ppf_.shrink_to_fit();
         // the candidate list grows by doubling: room for the last build's count and a margin
         cand_pp_.reserve(candidates_ + candidates_ / 16);
-        grid_.build(pebbles_, walls_, skin_, cand_pp_, cand_pw_);
+        grid_.build(pebble_positions(), pebble_radii(), implicit_ ? nullptr : pebbles_.body.data(), walls_, skin_,
+                    cand_pp_, cand_pw_);
         candidates_ = cand_pp_.size();
         // carry the history of pairs that stay candidates (both lists sorted by key)
         // one list kept between rebuilds: the new one is built to size, the old one and the
@@ -1132,7 +1170,7 @@ private:
         pw_.swap(new_pw_);
         release(new_pw_);
         release(cand_pw_);
-        p_at_build_ = pebbles_.x;
+        p_at_build_.assign(pebble_positions().begin(), pebble_positions().end());
         max_moved2_ = 0;
         walls_.at_build = walls_.now;
         dirty_ = false;
@@ -1212,7 +1250,7 @@ private:
         require_non_negative("BondParams.ks", p.ks);
         ContactKinematics k0;
         k0.overlap = 0;
-        k0.radius = pebbles_.radius[i] * pebbles_.radius[j] / (pebbles_.radius[i] + pebbles_.radius[j]);
+        k0.radius = pr(i) * pr(j) / (pr(i) + pr(j));
         Bond b;
         b.i = i;
         b.j = j;
@@ -1222,8 +1260,8 @@ private:
         if (!(b.ks > 0)) fail_input("BondParams.ks", p.ks, "must be > 0: the contact law has no shear stiffness at zero overlap");
         b.normal_strength = p.normal_strength;
         b.shear_strength = p.shear_strength;
-        const real dist = (pebbles_.x[j] - pebbles_.x[i]).norm();
-        b.overlap = pebbles_.radius[i] + pebbles_.radius[j] - dist;
+        const real dist = (px(j) - px(i)).norm();
+        b.overlap = pr(i) + pr(j) - dist;
         if (!dirty_) {  // a touching pair hands its shear force to the bond
             const index_t k = find_pair(i, j);
             if (k != no_pair && (ppf_[k] & touching_bit)) b.fs = shear_force_of(pp_[k]);
@@ -1234,9 +1272,9 @@ private:
     /// Kinematics of pebble pair (i, j) at the current positions; arms from the bodies' centres.
     [[nodiscard]] ContactKinematics pair_kinematics(index_t i, index_t j, const Vec2& n, real overlap, Vec2& ai,
                                                     Vec2& aj) const noexcept {
-        const real ri = pebbles_.radius[i], rj = pebbles_.radius[j];
-        const Vec2 xc = pebbles_.x[i] + (ri - 0.5 * overlap) * n;  // middle of the overlap
-        const index_t bi = pebbles_.body[i], bj = pebbles_.body[j];
+        const real ri = pr(i), rj = pr(j);
+        const Vec2 xc = px(i) + (ri - 0.5 * overlap) * n;  // middle of the overlap
+        const index_t bi = pbody(i), bj = pbody(j);
         ai = xc - bodies_.x[bi];
         aj = xc - bodies_.x[bj];
         ContactKinematics k;
@@ -1283,13 +1321,13 @@ private:
     /// Release correction of a pebble pair found apart at centre distance dist.
     void pair_release(PairContact& c, const Vec2& d, real dist, Vec2* F, real* T) const noexcept {
         const Vec2 n = d / dist;
-        const real gap = dist - pebbles_.radius[c.i] - pebbles_.radius[c.j];
+        const real gap = dist - pr(c.i) - pr(c.j);
         Vec2 ai, aj;
         const ContactKinematics k = pair_kinematics(c.i, c.j, n, -gap, ai, aj);
         const real f = release_fraction(gap, k.velocity.dot(n));
         if (f == 0) return;
         const Vec2 j = f * jump_force(law_, c.s, k);
-        const index_t bi = pebbles_.body[c.i], bj = pebbles_.body[c.j];
+        const index_t bi = pbody(c.i), bj = pbody(c.j);
         F[bi] -= j;
         T[bi] -= cross(ai, j);
         F[bj] += j;
@@ -1562,6 +1600,7 @@ private:
     /// F, T (per body); S (when not null): the stiffness sums too.
     void pebble_pairs(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E,
                       BodyStiffness* S) noexcept {
+        // a clump exists (else the disc pass runs), so the pebble arrays do too
         const Vec2* X = pebbles_.x.data();
         const real* R = pebbles_.radius.data();
         PairContact* P = pp_.data();
@@ -1627,12 +1666,12 @@ private:
     void bond_pass() {
         bool any_broken = false;
         for (Bond& b : bonds_) {
-            const Vec2 d = pebbles_.x[b.j] - pebbles_.x[b.i];
+            const Vec2 d = px(b.j) - px(b.i);
             const real dist = d.norm();
             if (!(dist > 0)) continue;  // coincident centres: normal undefined
             const Vec2 n = d / dist;
-            const real overlap = pebbles_.radius[b.i] + pebbles_.radius[b.j] - dist;
-            const index_t bi = pebbles_.body[b.i], bj = pebbles_.body[b.j];
+            const real overlap = pr(b.i) + pr(b.j) - dist;
+            const index_t bi = pbody(b.i), bj = pbody(b.j);
             Vec2 ai, aj;
             const ContactKinematics k = pair_kinematics(b.i, b.j, n, overlap, ai, aj);
             real fn = 0;
@@ -1702,8 +1741,8 @@ private:
             const index_t p = pw_[k0].pebble;
             std::size_t k1 = k0;
             while (k1 < pw_.size() && pw_[k1].pebble == p) ++k1;
-            const Vec2 xp = pebbles_.x[p];
-            const real r = pebbles_.radius[p];
+            const Vec2 xp = px(p);
+            const real r = pr(p);
             hits_.clear();
             for (std::size_t k = k0; k < k1; ++k) {
                 const WallKinematics& wk = walls_.now[pw_[k].wall];
@@ -1713,7 +1752,7 @@ private:
                 keep_one_contact_per_vertex(hits_, walls_.now, 1e-6 * r);
                 hand_over(k0, k1, 1e-6 * r);
             }
-            const index_t b = pebbles_.body[p];
+            const index_t b = pbody(p);
             for (std::size_t k = k0; k < k1; ++k) {
                 WallPair& c = pw_[k];
                 const WallHit& h = hits_[k - k0];
@@ -1802,7 +1841,7 @@ private:
         const Vec2 d = h.geometry.point - xp;
         const real dist = d.norm();
         if (!(dist > 0)) return;
-        const index_t b = pebbles_.body[c.pebble];
+        const index_t b = pbody(c.pebble);
         const WallKinematics& wk = walls_.now[c.wall];
         const real xi = h.geometry.xi;
         const Vec2 arm = h.geometry.point - bodies_.x[b];
@@ -1831,8 +1870,8 @@ private:
                 "dfcouple: dem::Domain pebble {} of body {} went through wall {} (tunnelling) at step {} (t = {:.6g} s, "
                 "dt = {:.6g} s, speed {:.6g} m/s, overlap limit {:.6g} m): the contact is too soft for the impact or "
                 "the step too large",
-                c.pebble, pebbles_.body[c.pebble], c.wall, steps_, time_, last_dt_,
-                bodies_.v[pebbles_.body[c.pebble]].norm(), pebbles_.radius[c.pebble]));
+                c.pebble, pbody(c.pebble), c.wall, steps_, time_, last_dt_,
+                bodies_.v[pbody(c.pebble)].norm(), pr(c.pebble)));
         }
         if (side != 0) c.side = side;
     }
@@ -1889,6 +1928,10 @@ private:
     std::size_t broken_tension_ = 0, broken_shear_ = 0;
     CellGrid grid_;
     bool discs_ = false;  ///< every body is one pebble at its centre, pebble index = body index (rebuild())
+    /// Every body so far is a disc from add_disc (no clump): pebble p is body p at its
+    /// centre, and pebbles_ holds nothing (the bodies' arrays serve); the first clump
+    /// gives every disc its pebble record.
+    bool implicit_ = true;
     std::vector<Vec2> thread_force_;    ///< OpenMP pair pass: force buffers of threads 1.. (scratch)
     std::vector<real> thread_torque_;
     std::vector<BodyStiffness> thread_stiff_;  ///< OpenMP stiffness-refreshing pass: sums of threads 1..

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "dfcouple/core/error.hpp"
@@ -36,23 +37,24 @@ struct WallCandidate {
 
 class CellGrid {
 public:
-    /// Build the candidate lists for the pebbles and walls with the given skin (m).
-    void build(const PebbleArrays& p, const WallArrays& w, real skin, std::vector<PairCandidate>& pairs,
-               std::vector<WallCandidate>& walls) {
+    /// Build the candidate lists for the pebbles (centres x, radii r, owning bodies; body
+    /// null: every pebble is a body of its own) and walls with the given skin (m).
+    void build(std::span<const Vec2> x, std::span<const real> r, const index_t* body, const WallArrays& w, real skin,
+               std::vector<PairCandidate>& pairs, std::vector<WallCandidate>& walls) {
         pairs.clear();
         walls.clear();
-        const std::size_t n = p.size();
+        const std::size_t n = x.size();
         if (n == 0) return;
-        Vec2 lo = p.x[0], hi = p.x[0];
+        Vec2 lo = x[0], hi = x[0];
         real rmax = 0;
         for (std::size_t i = 0; i < n; ++i) {
-            if (!p.x[i].allFinite())
+            if (!x[i].allFinite())
                 throw instability_error(fmt::format("dfcouple: dem neighbour search: pebble {} (body {}) has a "
                                                     "non-finite position ({}, {})",
-                                                    i, p.body[i], p.x[i].x(), p.x[i].y()));
-            lo = lo.cwiseMin(p.x[i]);
-            hi = hi.cwiseMax(p.x[i]);
-            rmax = std::max(rmax, p.radius[i]);
+                                                    i, body ? body[i] : i, x[i].x(), x[i].y()));
+            lo = lo.cwiseMin(x[i]);
+            hi = hi.cwiseMax(x[i]);
+            rmax = std::max(rmax, r[i]);
         }
         h_ = 2 * rmax + skin;
         // keep the cell count near the pebble count when the cloud is sparse
@@ -67,7 +69,7 @@ public:
         start_.assign(nc + 1, 0);
         cell_.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
-            cell_[i] = cell_of(p.x[i]);
+            cell_[i] = cell_of(x[i]);
             ++start_[cell_[i] + 1];
         }
         for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
@@ -84,9 +86,9 @@ public:
                     const std::size_t c = yy * nx_ + xx;
                     for (std::size_t k = start_[c]; k < start_[c + 1]; ++k) {
                         const index_t j = order_[k];
-                        if (j <= i || p.body[j] == p.body[i]) continue;
-                        const real reach = p.radius[i] + p.radius[j] + skin;
-                        if ((p.x[j] - p.x[i]).squaredNorm() < reach * reach)
+                        if (j <= i || (body && body[j] == body[i])) continue;
+                        const real reach = r[i] + r[j] + skin;
+                        if ((x[j] - x[i]).squaredNorm() < reach * reach)
                             pairs.push_back({static_cast<index_t>(i), j});
                     }
                 }
@@ -116,9 +118,9 @@ public:
                     const std::size_t c = static_cast<std::size_t>(yy) * nx_ + static_cast<std::size_t>(xx);
                     for (std::size_t q = start_[c]; q < start_[c + 1]; ++q) {
                         const index_t i = order_[q];
-                        const Vec2 cp = closest_on_segment(k.a, k.b, p.x[i]).point;
-                        const real reach = p.radius[i] + skin;
-                        if ((cp - p.x[i]).squaredNorm() < reach * reach)
+                        const Vec2 cp = closest_on_segment(k.a, k.b, x[i]).point;
+                        const real reach = r[i] + skin;
+                        if ((cp - x[i]).squaredNorm() < reach * reach)
                             walls.push_back({i, static_cast<index_t>(wi)});
                     }
                 }

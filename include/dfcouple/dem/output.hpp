@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <vector>
 
 #include "dfcouple/core/types.hpp"
@@ -36,29 +37,29 @@ struct VtpCounts {
 
 template <class Domain>
 VtpCounts write_particles_vtp(const Domain& d, const std::filesystem::path& path) {
-    const PebbleArrays& p = d.pebbles();
+    const std::span<const Vec2> x = d.pebble_positions();
     const BodyArrays& b = d.bodies();
-    const std::size_t n = p.size();
+    const std::size_t n = x.size();
     std::vector<real> spin(n);
     std::vector<Vec2> vel(n);
     std::vector<std::int64_t> body(n);
     for (std::size_t i = 0; i < n; ++i) {
-        const index_t k = p.body[i];
+        const std::size_t k = d.pebble_body(i);
         spin[i] = b.omega[k];
-        vel[i] = b.v[k] + cross(b.omega[k], Vec2(p.x[i] - b.x[k]));
+        vel[i] = b.v[k] + cross(b.omega[k], Vec2(x[i] - b.x[k]));
         body[i] = static_cast<std::int64_t>(k);
     }
-    io::VtpWriter w(p.x);
+    io::VtpWriter w(x);
     w.vertices();
-    w.point_scalar("radius", p.radius).point_vector("velocity", vel).point_scalar("spin", spin).point_int("body", body);
+    w.point_scalar("radius", d.pebble_radii()).point_vector("velocity", vel).point_scalar("spin", spin).point_int("body", body);
     w.write(path);
     return {n, n};
 }
 
 template <class Domain>
 VtpCounts write_contacts_vtp(const Domain& d, const std::filesystem::path& path) {
-    const PebbleArrays& p = d.pebbles();
-    std::vector<Vec2> points(p.x.begin(), p.x.end());
+    const std::span<const Vec2> x = d.pebble_positions();
+    std::vector<Vec2> points(x.begin(), x.end());
     std::vector<io::VtpWriter::Line> lines;
     std::vector<real> force, fn, fs;
     std::vector<std::int32_t> kind, bonded;
