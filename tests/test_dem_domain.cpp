@@ -610,11 +610,14 @@ ThreadRun settle_run() {
     opt.gravity = Vec2(0, -9.81);
     Domain<dem::ViscousHooke, LocalDamping> d(dem::ViscousHooke::params{1e6, 5e5, 2000, 0.5}, opt, {0.3});
     add_box(d, 0.5, 0.6);
+    // a lattice compressed a little (spacing 9.8 mm, radii 4.9-5.1 mm): most discs start
+    // with several contacts, so the threads' force sums differ in rounding
     std::mt19937_64 gen(7);
     std::uniform_real_distribution<double> u(0.8, 1.0);
     for (int iy = 0; iy < 47; ++iy)
         for (int ix = 0; ix < 47; ++ix)
-            d.add_disc(Vec2(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy), 0.005 * u(gen), 2650, Vec2(0, -0.5 * u(gen)));
+            d.add_disc(Vec2(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy), 0.0049 + 0.001 * (u(gen) - 0.8), 2650,
+                       Vec2(0, -0.5 * u(gen)));
     const double dt = 0.2 * d.critical_dt();
     for (int s = 0; s < 300; ++s) d.step(dt);
     d.compute_forces();
@@ -648,7 +651,7 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
         dw = std::max(dw, std::abs(one.omega[b] - two.omega[b]));
         same = same && two.x[b] == again.x[b] && two.omega[b] == again.omega[b];
     }
-    INFO(fmt::format("1 vs 2 threads after 300 steps: max |dx| = {:.3e} m (radius 4-5 mm), max |d omega| = {:.3e} "
+    INFO(fmt::format("1 vs 2 threads after 300 steps: max |dx| = {:.3e} m (radius 4.9-5.1 mm), max |d omega| = {:.3e} "
                      "rad/s, friction {:.9e} vs {:.9e} J, damping {:.9e} vs {:.9e} J, contacts {} vs {}",
                      dx, dw, one.friction, two.friction, one.damping, two.damping, one.contacts, two.contacts));
     WARN(fmt::format("1 vs 2 threads: max |dx| = {:.3e} m, max |d omega| = {:.3e} rad/s, rel. friction {:.2e}, "
@@ -661,6 +664,7 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
     CHECK(rel(two.friction, one.friction) < 1e-6);
     CHECK(rel(two.damping, one.damping) < 1e-6);
     CHECK(one.contacts == two.contacts);
+    CHECK(one.contacts > 2000);  // a packing in contact, not a free fall
 #else
     const ThreadRun a = settle_run(), b = settle_run();
     CHECK(a.x == b.x);

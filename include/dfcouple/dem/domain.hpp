@@ -1435,23 +1435,31 @@ private:
             Vec2* F = bodies_.force.data();
             real* T = bodies_.torque.data();
             BodyStiffness* S = stiff ? stiff_.data() : nullptr;
+            // the pairs are sorted by their first body and j > i, so chunk t touches the
+            // bodies from its first pair's i on: its buffer is cleared and added from there
+            const auto first_body = [&](std::size_t u) -> std::size_t {
+                const std::size_t c = nc * u / m;
+                return c < nc ? pp_[c].i : nb;
+            };
             if (t > 0) {
+                const std::size_t lo = first_body(t);
                 F = thread_force_.data() + (t - 1) * nb;
                 T = thread_torque_.data() + (t - 1) * nb;
-                std::fill(F, F + nb, Vec2::Zero());
-                std::fill(T, T + nb, real(0));
+                std::fill(F + lo, F + nb, Vec2::Zero());
+                std::fill(T + lo, T + nb, real(0));
                 if (stiff) {
                     S = thread_stiff_.data() + (t - 1) * nb;
-                    std::fill(S, S + nb, BodyStiffness{});
+                    std::fill(S + lo, S + nb, BodyStiffness{});
                 }
             }
 #pragma omp for schedule(static)
             for (std::size_t b = 0; b < nb; ++b) reset_sums(b);
             pair_range(nc * t / m, nc * (t + 1) / m, F, T, thread_energy_[t], S);
 #pragma omp barrier
+            const std::size_t lo1 = first_body(1);
 #pragma omp for schedule(static)
-            for (std::size_t b = 0; b < nb; ++b)
-                for (std::size_t u = 1; u < m; ++u) {
+            for (std::size_t b = lo1; b < nb; ++b)
+                for (std::size_t u = 1; u < m && first_body(u) <= b; ++u) {
                     bodies_.force[b] += thread_force_[(u - 1) * nb + b];
                     bodies_.torque[b] += thread_torque_[(u - 1) * nb + b];
                     if (stiff) stiff_[b].merge(thread_stiff_[(u - 1) * nb + b]);
