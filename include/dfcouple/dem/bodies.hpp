@@ -17,7 +17,8 @@ namespace dfcouple::dem {
 /// Index type of bodies and pebbles in the hot arrays.
 using index_t = std::uint32_t;
 
-/// The rigid bodies (discs and clumps). Every array has body_count() entries.
+/// The rigid bodies (discs and clumps). Every array has body_count() entries, but see
+/// first_pebble.
 struct BodyArrays {
     std::vector<Vec2> x;        ///< centre of mass (m)
     std::vector<Vec2> v;        ///< velocity of the centre of mass (m/s)
@@ -28,12 +29,14 @@ struct BodyArrays {
     std::vector<real> inertia;  ///< polar moment of inertia about x (kg m^2)
     std::vector<Vec2> force;    ///< force of the last pass, contacts + gravity (N)
     std::vector<real> torque;   ///< torque of the last pass about x (N m)
-    std::vector<index_t> first_pebble, pebble_count;  ///< the body's pebbles: [first, first + count)
+    /// The body's pebbles: [first, first + count). Both empty while every body is a disc
+    /// whose pebble is itself (dem::Domain before its first clump: pebble b is body b).
+    std::vector<index_t> first_pebble, pebble_count;
 
     [[nodiscard]] std::size_t size() const noexcept { return x.size(); }
 
-    void push(const Vec2& centre, const Vec2& velocity, real spin, real angle, real bound, real m, real j,
-              index_t first, index_t count) {
+    /// A body without a pebble record (first_pebble, pebble_count are not touched).
+    void push(const Vec2& centre, const Vec2& velocity, real spin, real angle, real bound, real m, real j) {
         x.push_back(centre);
         v.push_back(velocity);
         omega.push_back(spin);
@@ -43,8 +46,6 @@ struct BodyArrays {
         inertia.push_back(j);
         force.push_back(Vec2::Zero());
         torque.push_back(0);
-        first_pebble.push_back(first);
-        pebble_count.push_back(count);
     }
 };
 

@@ -163,11 +163,11 @@ public:
         for (auto* v : {&bodies_.omega, &bodies_.theta, &bodies_.radius, &bodies_.mass, &bodies_.inertia,
                         &bodies_.torque, &w_pass_})
             v->reserve(bodies);
-        bodies_.first_pebble.reserve(bodies);
-        bodies_.pebble_count.reserve(bodies);
         stiff_.reserve(bodies);
         inverse_.reserve(bodies);
         if (pebbles > 0) {  // discs alone keep no pebble arrays (implicit_)
+            bodies_.first_pebble.reserve(bodies);
+            bodies_.pebble_count.reserve(bodies);
             pebbles_.x.reserve(pebbles);
             pebbles_.offset.reserve(pebbles);
             pebbles_.radius.reserve(pebbles);
@@ -183,8 +183,12 @@ public:
         check_point("dem::Domain disc centre", x);
         const real m = density * opt_.thickness * std::numbers::pi * radius * radius;
         const auto b = static_cast<index_t>(bodies_.size());
-        bodies_.push(x, v, omega, 0, radius, m, 0.5 * m * radius * radius, static_cast<index_t>(pebble_count()), 1);
-        if (!implicit_) pebbles_.push(x, Vec2::Zero(), radius, b);
+        if (!implicit_) {
+            bodies_.first_pebble.push_back(static_cast<index_t>(pebbles_.size()));
+            bodies_.pebble_count.push_back(1);
+            pebbles_.push(x, Vec2::Zero(), radius, b);
+        }
+        bodies_.push(x, v, omega, 0, radius, m, 0.5 * m * radius * radius);
         grow_body_arrays();
         dirty_ = true;
         return b;
@@ -205,8 +209,9 @@ public:
         for (const Pebble& p : shape.pebbles) bound = std::max(bound, (p.centre - ap.centroid).norm() + p.radius);
         make_pebbles_explicit();
         const auto b = static_cast<index_t>(bodies_.size());
-        bodies_.push(x, v, omega, angle, bound, m, j, static_cast<index_t>(pebbles_.size()),
-                     static_cast<index_t>(shape.pebbles.size()));
+        bodies_.first_pebble.push_back(static_cast<index_t>(pebbles_.size()));
+        bodies_.pebble_count.push_back(static_cast<index_t>(shape.pebbles.size()));
+        bodies_.push(x, v, omega, angle, bound, m, j);
         for (const Pebble& p : shape.pebbles) {
             const Vec2 local = p.centre - ap.centroid;
             pebbles_.push(x + rotate(local, angle), local, p.radius, b);
@@ -291,7 +296,9 @@ public:
             const index_t b = key[k].second;
             order[k] = b;
             out.body[b] = k;
-            for (index_t p = bodies_.first_pebble[b]; p < bodies_.first_pebble[b] + bodies_.pebble_count[b]; ++p) {
+            const index_t p0 = implicit_ ? b : bodies_.first_pebble[b];
+            const index_t p1 = implicit_ ? b + 1 : p0 + bodies_.pebble_count[b];
+            for (index_t p = p0; p < p1; ++p) {
                 out.pebble[p] = porder.size();
                 porder.push_back(p);
             }
@@ -311,7 +318,7 @@ public:
         body_perm(bodies_.torque); body_perm(bodies_.pebble_count);
         body_perm(du_); body_perm(dth_); body_perm(stiff_); body_perm(inverse_); body_perm(v_pass_); body_perm(w_pass_);
         index_t first = 0;
-        for (std::size_t k = 0; k < nb; ++k) {
+        for (std::size_t k = 0; k < bodies_.first_pebble.size(); ++k) {
             bodies_.first_pebble[k] = first;
             first += bodies_.pebble_count[k];
         }
@@ -881,6 +888,7 @@ private:
         s.vector(d.v_pass_);
         s.vector(d.w_pass_);
         s.vector(d.p_at_build_);
+        s.value(d.build_rounding_);
         s.vector(d.pp_);
         s.vector(d.ppf_);
         s.vector(d.pw_);
@@ -987,6 +995,8 @@ private:
     /// longer than its radius (the body's pebbles are then not updated). ed: damping work.
     /// The body arrays integrate() touches, as plain pointers: vectorised stores may
     /// alias anything, so the vectors' data pointers would be reloaded after each.
+    using BuildPoint = Eigen::Matrix<float, 2, 1, Eigen::DontAlign>;
+    [[nodiscard]] static Vec2 widen(const BuildPoint& p) noexcept { return Vec2(p.x(), p.y()); }
     struct BodyPointers {
         Vec2 *x, *v, *du, *vp, *px;
         real *omega, *theta, *dth, *wp;
@@ -994,7 +1004,7 @@ private:
         const real* torque;
         const Vec2* inverse;  ///< (1 / mass, 1 / inertia)
         const real* radius;
-        const Vec2* at_build;  ///< pebble positions at the neighbour build; nullptr when out of date
+        const BuildPoint* at_build;  ///< pebble positions at the neighbour build; nullptr when out of date
     };
     [[nodiscard]] BodyPointers body_pointers() noexcept {
         const bool stored = unpassed_ >= 2;
@@ -1047,7 +1057,7 @@ private:
         if (dx.squaredNorm() > h.radius[b] * h.radius[b]) return 2;
         if (discs) {
             if (h.px) h.px[b] = x;  // no pebble arrays while every body is a disc (implicit_)
-            if (h.at_build) d2 = std::max(d2, (x - h.at_build[b]).squaredNorm());
+            if (h.at_build) d2 = std::max(d2, (x - widen(h.at_build[b])).squaredNorm());
             return 0;
         }
         const index_t p0 = bodies_.first_pebble[b], np = bodies_.pebble_count[b];
@@ -1061,7 +1071,8 @@ private:
             }
         }
         if (h.at_build)
-            for (index_t p = p0; p < p0 + np; ++p) d2 = std::max(d2, (h.px[p] - h.at_build[p]).squaredNorm());
+            for (index_t p = p0; p < p0 + np; ++p)
+                d2 = std::max(d2, (h.px[p] - widen(h.at_build[p])).squaredNorm());
         return 0;
     }
 
@@ -1084,7 +1095,9 @@ private:
         pebbles_.offset.assign(nb, Vec2::Zero());
         pebbles_.radius = bodies_.radius;
         pebbles_.body.resize(nb);
-        for (std::size_t b = 0; b < nb; ++b) pebbles_.body[b] = static_cast<index_t>(b);
+        bodies_.first_pebble.resize(nb);
+        bodies_.pebble_count.assign(nb, 1);
+        for (std::size_t b = 0; b < nb; ++b) pebbles_.body[b] = bodies_.first_pebble[b] = static_cast<index_t>(b);
         implicit_ = false;
     }
 
@@ -1095,9 +1108,11 @@ private:
         if (!(dp < std::numeric_limits<real>::infinity())) {
             dp = 0;
             const std::span<const Vec2> x = pebble_positions();
-            for (std::size_t p = 0; p < x.size(); ++p) dp = std::max(dp, (x[p] - p_at_build_[p]).squaredNorm());
+            for (std::size_t p = 0; p < x.size(); ++p)
+                dp = std::max(dp, (x[p] - widen(p_at_build_[p])).squaredNorm());
         }
-        dp = std::sqrt(dp);
+        // the build positions are kept in single precision: their rounding is added
+        dp = std::sqrt(dp) + build_rounding_;
         if (dp > half) return true;
         real dw = 0;
         for (std::size_t w = 0; w < walls_.size(); ++w)
@@ -1170,7 +1185,16 @@ private:
         pw_.swap(new_pw_);
         release(new_pw_);
         release(cand_pw_);
-        p_at_build_.assign(pebble_positions().begin(), pebble_positions().end());
+        {
+            const std::span<const Vec2> x = pebble_positions();
+            p_at_build_.resize(x.size());
+            build_rounding_ = 0;
+            for (std::size_t p = 0; p < x.size(); ++p) {
+                p_at_build_[p] = BuildPoint(static_cast<float>(x[p].x()), static_cast<float>(x[p].y()));
+                build_rounding_ = std::max(build_rounding_, (x[p] - widen(p_at_build_[p])).norm());
+            }
+            p_at_build_.shrink_to_fit();
+        }
         max_moved2_ = 0;
         walls_.at_build = walls_.now;
         dirty_ = false;
@@ -1892,7 +1916,7 @@ private:
             k0.radius = bodies_.radius[b];
             k0.mass = bodies_.mass[b];
             real o2 = 0;
-            if (stiff_[b].contacts > 0) {
+            if (stiff_[b].any()) {
                 o2 = stiff_[b].omega2(bodies_.mass[b], bodies_.inertia[b]);
             } else {  // one body contact along the worst direction
                 const real k = std::max({Law::normal_stiffness(law_, k0), shear_stiffness_of<Law>(law_, k0),
@@ -1923,7 +1947,11 @@ private:
     std::vector<Vec2> inverse_;  ///< (1 / mass, 1 / inertia) per body: integrate() multiplies
     std::vector<Vec2> v_pass_;  ///< velocity at the next pass: v + dt/2 (last step's acceleration)
     std::vector<real> w_pass_;
-    std::vector<Vec2> p_at_build_;
+    /// Pebble positions at the neighbour build, in single precision (the skin test needs
+    /// a few digits); build_rounding_ is their largest rounding error (m), added to the
+    /// measured displacements so that the test stays conservative.
+    std::vector<BuildPoint> p_at_build_;
+    real build_rounding_ = 0;
     std::vector<PairContact> pp_;
     std::vector<std::uint8_t> ppf_;  ///< flags of pp_ (touching_bit, bonded_bit)
     std::vector<WallPair> pw_, new_pw_;

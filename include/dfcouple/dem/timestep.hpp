@@ -30,7 +30,9 @@ namespace dfcouple::dem {
 struct BodyStiffness {
     float kxx = 0, kxy = 0, kyy = 0;  ///< K_t
     float krot = 0;                   ///< k_r
-    unsigned contacts = 0;
+
+    /// Some contact with stiffness was added (else the body counts as free).
+    [[nodiscard]] bool any() const noexcept { return kxx + kyy + krot > 0; }
 
     void add(real kn, real ks, const Vec2& n, const Vec2& arm, real weight) noexcept {
         const Vec2 t = perp(n);
@@ -39,7 +41,6 @@ struct BodyStiffness {
         kyy += static_cast<float>(weight * (kn * n.y() * n.y() + ks * t.y() * t.y()));
         const real an = cross(arm, n), at = cross(arm, t);
         krot += static_cast<float>(weight * (kn * an * an + ks * at * at));
-        ++contacts;
     }
 
     /// The sums of another set of contacts (a thread's) added to these.
@@ -48,7 +49,6 @@ struct BodyStiffness {
         kxy += o.kxy;
         kyy += o.kyy;
         krot += o.krot;
-        contacts += o.contacts;
     }
 
     /// lambda_max(K_t) / m + k_r / I (1/s^2).
