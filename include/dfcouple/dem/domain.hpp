@@ -159,10 +159,11 @@ public:
     /// Room for `bodies` bodies and, when clumps are coming, `pebbles` pebbles in all,
     /// without regrowing the arrays: a large assembly then holds no spare capacity.
     void reserve(std::size_t bodies, std::size_t pebbles = 0) {
-        for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force, &v_pass_}) v->reserve(bodies);
+        for (auto* v : {&bodies_.x, &bodies_.v, &bodies_.force}) v->reserve(bodies);
         for (auto* v : {&bodies_.omega, &bodies_.theta, &bodies_.radius, &bodies_.mass, &bodies_.inertia,
-                        &bodies_.torque, &w_pass_})
+                        &bodies_.torque})
             v->reserve(bodies);
+        kick_.reserve(bodies);
         stiff_.reserve(bodies);
         inverse_.reserve(bodies);
         if (pebbles > 0) {  // discs alone keep no pebble arrays (implicit_)
@@ -241,12 +242,12 @@ public:
     /// The velocity at the next pass keeps its half-step offset from the stored one; the
     /// displacement since the last pass stays the one the old velocity made.
     void set_velocity(std::size_t b, const Vec2& v) {
-        v_pass_.at(b) += v - bodies_.v.at(b);
+        require_index("dem::Domain set_velocity body", b, bodies_.size());
         store_displacements();
         bodies_.v[b] = v;
     }
     void set_spin(std::size_t b, real omega) {
-        w_pass_.at(b) += omega - bodies_.omega.at(b);
+        require_index("dem::Domain set_spin body", b, bodies_.size());
         store_displacements();
         bodies_.omega[b] = omega;
     }
@@ -316,7 +317,7 @@ public:
         body_perm(bodies_.x); body_perm(bodies_.v); body_perm(bodies_.omega); body_perm(bodies_.theta);
         body_perm(bodies_.radius); body_perm(bodies_.mass); body_perm(bodies_.inertia); body_perm(bodies_.force);
         body_perm(bodies_.torque); body_perm(bodies_.pebble_count);
-        body_perm(du_); body_perm(dth_); body_perm(stiff_); body_perm(inverse_); body_perm(v_pass_); body_perm(w_pass_);
+        body_perm(du_); body_perm(dth_); body_perm(stiff_); body_perm(inverse_); body_perm(kick_);
         index_t first = 0;
         for (std::size_t k = 0; k < bodies_.first_pebble.size(); ++k) {
             bodies_.first_pebble[k] = first;
@@ -555,7 +556,7 @@ public:
         add(pebbles_.x); add(pebbles_.offset); add(pebbles_.radius); add(pebbles_.body);
         add(walls_.now); add(walls_.last); add(walls_.at_build); add(walls_.stiffness); add(walls_.contacts);
         for (const auto& c : walls_.contacts) add(c);
-        add(du_); add(dth_); add(stiff_); add(inverse_); add(v_pass_); add(w_pass_); add(p_at_build_);
+        add(du_); add(dth_); add(stiff_); add(inverse_); add(kick_); add(p_at_build_);
         add(pp_); add(ppf_); add(pw_); add(new_pw_); add(cand_pp_); add(cand_pw_); add(hits_); add(bonds_);
         add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_);
         return n;
@@ -885,8 +886,7 @@ private:
         s.vector(d.du_);
         s.vector(d.dth_);
         s.vector(d.stiff_);
-        s.vector(d.v_pass_);
-        s.vector(d.w_pass_);
+        s.vector(d.kick_);
         s.vector(d.p_at_build_);
         s.value(d.build_rounding_);
         s.vector(d.pp_);
@@ -987,8 +987,7 @@ private:
             dth_.back() = 0;
         }
         stiff_.emplace_back();
-        v_pass_.push_back(bodies_.v.back());
-        w_pass_.push_back(bodies_.omega.back());
+        kick_.emplace_back();
     }
 
     /// Advances body b by dt (integrate()); 0, or 1 for a non-finite state, 2 for a move
@@ -996,10 +995,21 @@ private:
     /// The body arrays integrate() touches, as plain pointers: vectorised stores may
     /// alias anything, so the vectors' data pointers would be reloaded after each.
     using BuildPoint = Eigen::Matrix<float, 2, 1, Eigen::DontAlign>;
+    /// (dt/2) x the last step's linear and angular acceleration, per body.
+    struct Kick {
+        float vx = 0, vy = 0, w = 0;
+        [[nodiscard]] Vec2 v() const noexcept { return Vec2(vx, vy); }
+        [[nodiscard]] static Kick of(const Vec2& dv, real dw) noexcept {
+            return {static_cast<float>(dv.x()), static_cast<float>(dv.y()), static_cast<float>(dw)};
+        }
+    };
+    [[nodiscard]] Vec2 pass_velocity(std::size_t b) const noexcept { return bodies_.v[b] + kick_[b].v(); }
+    [[nodiscard]] real pass_spin(std::size_t b) const noexcept { return bodies_.omega[b] + kick_[b].w; }
     [[nodiscard]] static Vec2 widen(const BuildPoint& p) noexcept { return Vec2(p.x(), p.y()); }
     struct BodyPointers {
-        Vec2 *x, *v, *du, *vp, *px;
-        real *omega, *theta, *dth, *wp;
+        Vec2 *x, *v, *du, *px;
+        real *omega, *theta, *dth;
+        Kick* kick;
         const Vec2* force;
         const real* torque;
         const Vec2* inverse;  ///< (1 / mass, 1 / inertia)
@@ -1008,9 +1018,9 @@ private:
     };
     [[nodiscard]] BodyPointers body_pointers() noexcept {
         const bool stored = unpassed_ >= 2;
-        return {bodies_.x.data(),     bodies_.v.data(),     stored ? du_.data() : nullptr, v_pass_.data(),
+        return {bodies_.x.data(), bodies_.v.data(), stored ? du_.data() : nullptr,
                 implicit_ ? nullptr : pebbles_.x.data(), bodies_.omega.data(), bodies_.theta.data(),
-                stored ? dth_.data() : nullptr, w_pass_.data(), bodies_.force.data(), bodies_.torque.data(),
+                stored ? dth_.data() : nullptr, kick_.data(), bodies_.force.data(), bodies_.torque.data(),
                 inverse_.data(), bodies_.radius.data(),
                 p_at_build_.size() == pebble_count() ? p_at_build_.data() : nullptr};
     }
@@ -1039,8 +1049,7 @@ private:
         h.v[b] = v;
         h.omega[b] = w;
         // the velocity at the next pass: half a step on with this step's acceleration
-        h.vp[b] = v + (0.5 * dt) * acc;
-        h.wp[b] = w + 0.5 * dt * alpha;
+        h.kick[b] = Kick::of((0.5 * dt) * acc, 0.5 * dt * alpha);
         const Vec2 dx = dt * v;
         const Vec2 x0 = h.x[b];
         const real th0 = h.theta[b];
@@ -1240,10 +1249,11 @@ private:
         const Vec2* du;
         const real* dth;
         real scale;  ///< displacement = scale (du[b] + dth[b] x arm)
+        bool velocities;  ///< du, dth are the bodies' v and omega
     };
     [[nodiscard]] Displacements displacements() const noexcept {
-        if (unpassed_ >= 2) return {du_.data(), dth_.data(), 1};
-        return {bodies_.v.data(), bodies_.omega.data(), unpassed_ == 1 ? last_dt_ : real(0)};
+        if (unpassed_ >= 2) return {du_.data(), dth_.data(), 1, false};
+        return {bodies_.v.data(), bodies_.omega.data(), unpassed_ == 1 ? last_dt_ : real(0), true};
     }
     /// From "one step since the pass" to stored sums (du_ = dt v, dth_ = dt omega).
     void store_displacements() {
@@ -1264,7 +1274,7 @@ private:
     }
     /// Velocity at the time of the pass of the material point at `arm` of body b.
     [[nodiscard]] Vec2 point_velocity(index_t b, const Vec2& arm) const noexcept {
-        return v_pass_[b] + cross(w_pass_[b], arm);
+        return pass_velocity(b) + cross(pass_spin(b), arm);
     }
 
     [[nodiscard]] Bond make_bond(index_t i, index_t j, const BondParams& p) const {
@@ -1532,8 +1542,9 @@ private:
         // reload the vectors' data pointers
         const Vec2* X = bodies_.x.data();
         const real* R = bodies_.radius.data();
-        const Vec2* VP = v_pass_.data();
-        const real* WP = w_pass_.data();
+        const Vec2* V = bodies_.v.data();
+        const real* W = bodies_.omega.data();
+        const Kick* K = kick_.data();
         const real* M = bodies_.mass.data();
         const Displacements D = displacements();
         PairContact* P = pp_.data();
@@ -1575,8 +1586,15 @@ private:
                 ContactKinematics k;
                 k.overlap = overlap;
                 k.normal = n;
-                k.velocity = (VP[bj] - VP[bi]) - (WP[bj] * sj + WP[bi] * si) * t;
-                k.displacement = D.scale * ((D.du[bj] - D.du[bi]) - (D.dth[bj] * sj + D.dth[bi] * si) * t);
+                // after one step since the pass, the displacement is dt x the velocities,
+                // which the pass velocities (v + kick) start from: read them once
+                const Vec2 dV = V[bj] - V[bi];
+                const Vec2 du = D.velocities ? dV : Vec2(D.du[bj] - D.du[bi]);
+                const real wi = W[bi], wj = W[bj];
+                const real dthi = D.velocities ? wi : D.dth[bi], dthj = D.velocities ? wj : D.dth[bj];
+                const Vec2 dv = dV + (K[bj].v() - K[bi].v());
+                k.velocity = dv - ((wj + K[bj].w) * sj + (wi + K[bi].w) * si) * t;
+                k.displacement = D.scale * (du - (dthj * sj + dthi * si) * t);
                 const real mi = M[bi], mj = M[bj];
                 k.mass = mi * mj / (mi + mj);
                 k.radius = ri * rj / reach;
@@ -1587,14 +1605,13 @@ private:
                     // the frame straight from the bodies: the spins' parts lie along t alone,
                     // so a law that reads V . n and du . t needs neither the spins' rates
                     // nor the full vectors (k's vectors are then left unused, and not computed)
-                    const Vec2 dv = VP[bj] - VP[bi], du = D.du[bj] - D.du[bi];
                     ContactFrame fr;
                     fr.overlap = overlap;
                     fr.normal = n;
                     fr.normal_velocity = dv.dot(n);
-                    fr.shear_velocity = dv.dot(t) - (WP[bj] * sj + WP[bi] * si);
+                    fr.shear_velocity = dv.dot(t) - ((wj + K[bj].w) * sj + (wi + K[bi].w) * si);
                     fr.normal_displacement = D.scale * du.dot(n);
-                    fr.shear_displacement = D.scale * (du.dot(t) - (D.dth[bj] * sj + D.dth[bi] * si));
+                    fr.shear_displacement = D.scale * (du.dot(t) - (dthj * sj + dthi * si));
                     fr.mass = k.mass;
                     fr.radius = k.radius;
                     fr.dt = dt;
@@ -1945,8 +1962,9 @@ private:
     real max_moved2_ = std::numeric_limits<real>::infinity();
     std::vector<BodyStiffness> stiff_;
     std::vector<Vec2> inverse_;  ///< (1 / mass, 1 / inertia) per body: integrate() multiplies
-    std::vector<Vec2> v_pass_;  ///< velocity at the next pass: v + dt/2 (last step's acceleration)
-    std::vector<real> w_pass_;
+    /// The velocity at the next pass is v + kick: half a step on with the last step's
+    /// acceleration. The kick is small against v, so single precision is plenty.
+    std::vector<Kick> kick_;
     /// Pebble positions at the neighbour build, in single precision (the skin test needs
     /// a few digits); build_rounding_ is their largest rounding error (m), added to the
     /// measured displacements so that the test stays conservative.
