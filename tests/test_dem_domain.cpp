@@ -265,6 +265,19 @@ const LinearContact::params packing_law{1e6, 5e5, 0.5, 0.05};
 
 using DampedDomain = Domain<LinearContact, LocalDamping>;
 
+/// The servo scene of [dem][state] and [dem][sort], around n x n lattice discs already
+/// in d: a two-pebble clump at `clump`, a box 3 R0 higher than the lattice whose top
+/// wall (2) the returned servo drives to 2 kPa. dt: 0.2 x the critical step.
+dem::WallServo finish_servo_scene(DampedDomain& d, int n, const Vec2& clump, double& dt) {
+    dem::ClumpTemplate two;
+    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
+    d.add_clump(two, clump, 0.3, RHO);
+    add_box(d, n * 2 * R0, n * 2 * R0 + 6 * R0);
+    d.compute_forces();
+    dt = 0.2 * d.critical_dt();
+    return dem::WallServo({2}, {.target_stress = 2e3, .direction = Vec2(0, -1), .max_speed = 0.05});
+}
+
 struct Settled {
     DampedDomain d;
     double dt, ratio_start, ratio_end;
@@ -500,14 +513,8 @@ TEST_CASE("save and restore: a restored run continues bit-identically", "[dem][s
     o.gravity = Vec2(0, -9.81);
     DampedDomain d(packing_law, o, {0.3});
     add_lattice(d, 8, 8, R0, RHO, 11);
-    dem::ClumpTemplate two;
-    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
-    d.add_clump(two, Vec2(0.08, 0.2), 0.3, RHO);
-    const double w = 8 * 2 * R0, h = 8 * 2 * R0 + 6 * R0;
-    add_box(d, w, h);
-    d.compute_forces();
-    const double dt = 0.2 * d.critical_dt();
-    dem::WallServo servo({2}, {.target_stress = 2e3, .direction = Vec2(0, -1), .max_speed = 0.05});
+    double dt = 0;
+    dem::WallServo servo = finish_servo_scene(d, 8, Vec2(0.08, 0.2), dt);
     auto run = [&](DampedDomain& x, int n) {
         for (int k = 0; k < n; ++k) {
             x.compute_forces();
@@ -685,14 +692,8 @@ TEST_CASE("sort_bodies renumbers the bodies in bin order; the run goes on with t
         std::shuffle(order.begin(), order.end(), std::mt19937_64(3));
         for (std::size_t b : order) d.add_disc(lattice.position(b), lattice.bodies().radius[b], RHO);
     }
-    dem::ClumpTemplate two;
-    two.pebbles = {{Vec2(-0.004, 0), 0.006}, {Vec2(0.004, 0), 0.006}};
-    d.add_clump(two, Vec2(0.12, 0.27), 0.3, RHO);
-    const double w = 12 * 2 * R0, h = 12 * 2 * R0 + 6 * R0;
-    add_box(d, w, h);
-    d.compute_forces();
-    const double dt = 0.2 * d.critical_dt();
-    dem::WallServo servo({2}, {.target_stress = 2e3, .direction = Vec2(0, -1), .max_speed = 0.05});
+    double dt = 0;
+    dem::WallServo servo = finish_servo_scene(d, 12, Vec2(0.12, 0.27), dt);
     auto run = [&](DampedDomain& x, dem::WallServo& s, int n) {
         for (int k = 0; k < n; ++k) {
             x.compute_forces();
