@@ -1925,27 +1925,65 @@ private:
         if (side != 0) c.side = side;
     }
 
-    /// max_b omega_b^2 (timestep.hpp); its body in *which.
-    [[nodiscard]] real max_omega2(std::size_t* which) const {
-        real w2 = 0;
+    /// omega_b^2 of body b (timestep.hpp).
+    [[nodiscard]] real body_omega2(std::size_t b) const noexcept {
+        const Vec2 inv = inverse_[b];
+        if (stiff_[b].any()) return stiff_[b].omega2(inv.x(), inv.y());
+        // no contact: one body contact along the worst direction
         ContactKinematics k0;
-        for (std::size_t b = 0; b < bodies_.size(); ++b) {
-            k0.radius = bodies_.radius[b];
-            k0.mass = bodies_.mass[b];
-            real o2 = 0;
-            if (stiff_[b].any()) {
-                o2 = stiff_[b].omega2(bodies_.mass[b], bodies_.inertia[b]);
-            } else {  // one body contact along the worst direction
-                const real k = std::max({Law::normal_stiffness(law_, k0), shear_stiffness_of<Law>(law_, k0),
-                                         Law::normal_stiffness(wall_law_, k0), shear_stiffness_of<Law>(wall_law_, k0)});
-                const real rb = bodies_.radius[b];
-                o2 = 2 * k * (1 / bodies_.mass[b] + rb * rb / bodies_.inertia[b]);
+        k0.radius = bodies_.radius[b];
+        k0.mass = bodies_.mass[b];
+        const real k = std::max({Law::normal_stiffness(law_, k0), shear_stiffness_of<Law>(law_, k0),
+                                 Law::normal_stiffness(wall_law_, k0), shear_stiffness_of<Law>(wall_law_, k0)});
+        const real rb = bodies_.radius[b];
+        return 2 * k * (inv.x() + rb * rb * inv.y());
+    }
+
+    /// max_b omega_b^2 (timestep.hpp); its body (the lowest of equal ones) in *which.
+    [[nodiscard]] real max_omega2(std::size_t* which) const {
+        const std::size_t nb = bodies_.size();
+        real w2 = 0;
+        std::size_t wb = 0;
+#ifdef _OPENMP
+        const int nt = omp_get_max_threads();
+        if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
+            // static chunks in body order, each thread's maximum, then the threads in order:
+            // the same value and body as the serial sweep
+            std::vector<real> tw(static_cast<std::size_t>(nt), 0);
+            std::vector<std::size_t> tb(static_cast<std::size_t>(nt), 0);
+#pragma omp parallel num_threads(nt)
+            {
+                real m = 0;
+                std::size_t mb = 0;
+#pragma omp for schedule(static)
+                for (std::size_t b = 0; b < nb; ++b) {
+                    const real o2 = body_omega2(b);
+                    if (o2 > m) {
+                        m = o2;
+                        mb = b;
+                    }
+                }
+                const auto t = static_cast<std::size_t>(omp_get_thread_num());
+                tw[t] = m;
+                tb[t] = mb;
             }
+            for (std::size_t t = 0; t < tw.size(); ++t)
+                if (tw[t] > w2) {
+                    w2 = tw[t];
+                    wb = tb[t];
+                }
+            if (which) *which = wb;
+            return w2;
+        }
+#endif
+        for (std::size_t b = 0; b < nb; ++b) {
+            const real o2 = body_omega2(b);
             if (o2 > w2) {
                 w2 = o2;
-                if (which) *which = b;
+                wb = b;
             }
         }
+        if (which) *which = wb;
         return w2;
     }
 

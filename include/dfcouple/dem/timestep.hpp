@@ -51,12 +51,12 @@ struct BodyStiffness {
         krot += o.krot;
     }
 
-    /// lambda_max(K_t) / m + k_r / I (1/s^2).
-    [[nodiscard]] real omega2(real mass, real inertia) const noexcept {
+    /// lambda_max(K_t) / m + k_r / I (1/s^2), from 1/m and 1/I.
+    [[nodiscard]] real omega2(real inv_mass, real inv_inertia) const noexcept {
         const real xx = kxx, xy = kxy, yy = kyy;
         const real mean = 0.5 * (xx + yy), half = 0.5 * (xx - yy);
         const real lmax = mean + std::sqrt(half * half + xy * xy);
-        return lmax / mass + real(krot) / inertia;
+        return lmax * inv_mass + real(krot) * inv_inertia;
     }
 };
 
