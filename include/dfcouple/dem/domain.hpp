@@ -848,7 +848,8 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t state_version = 5;  // 4: unpassed_, du_/dth_ only when stored; 5: no fn in pairs
+    static constexpr std::uint32_t state_version = 5;  // 4: unpassed_, du_/dth_ only when stored; 5: no fn in
+    // pairs, no pebble records for plain discs, build positions and kicks in single precision
 
     /// One list of the members, for writing (W = StateWriter, D = const Domain) and
     /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
