@@ -612,7 +612,9 @@ struct ThreadRun {
 
 /// 2 209 discs (above the Domain's parallel threshold of 2 048 bodies and pairs) dropped
 /// in a box with gravity, local damping and energy accounts, 300 steps.
-ThreadRun settle_run() {
+/// clumps: every 7th lattice site holds a two-pebble clump instead of a disc, which
+/// sends the run through the general pebble pass.
+ThreadRun settle_run(bool clumps = false) {
     DomainOptions opt;
     opt.gravity = Vec2(0, -9.81);
     Domain<dem::ViscousHooke, LocalDamping> d(dem::ViscousHooke::params{1e6, 5e5, 2000, 0.5}, opt, {0.3});
@@ -621,10 +623,16 @@ ThreadRun settle_run() {
     // with several contacts, so the threads' force sums differ in rounding
     std::mt19937_64 gen(7);
     std::uniform_real_distribution<double> u(0.8, 1.0);
+    const dem::ClumpTemplate two = dem::two_pebble_clump(0.0032, 0.0034);
     for (int iy = 0; iy < 47; ++iy)
-        for (int ix = 0; ix < 47; ++ix)
-            d.add_disc(Vec2(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy), 0.0049 + 0.001 * (u(gen) - 0.8), 2650,
-                       Vec2(0, -0.5 * u(gen)));
+        for (int ix = 0; ix < 47; ++ix) {
+            const Vec2 x(0.005 + 0.0098 * ix, 0.005 + 0.0098 * iy);
+            const double r = 0.0049 + 0.001 * (u(gen) - 0.8), vy = -0.5 * u(gen);
+            if (clumps && (47 * iy + ix) % 7 == 0)
+                d.add_clump(two, x, 0.7 * ix, 2650, Vec2(0, vy));
+            else
+                d.add_disc(x, r, 2650, Vec2(0, vy));
+        }
     const double dt = 0.2 * d.critical_dt();
     for (int s = 0; s < 300; ++s) d.step(dt);
     d.compute_forces();
@@ -643,13 +651,15 @@ ThreadRun settle_run() {
 
 TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thread count repeats exactly",
           "[dem][threads]") {
+    const bool clumps = GENERATE(false, true);
+    INFO((clumps ? "discs and clumps (pebble pass)" : "discs only (disc pass)"));
 #ifdef _OPENMP
     const int saved = omp_get_max_threads();
     omp_set_num_threads(1);
-    const ThreadRun one = settle_run();
+    const ThreadRun one = settle_run(clumps);
     omp_set_num_threads(2);
-    const ThreadRun two = settle_run();
-    const ThreadRun again = settle_run();
+    const ThreadRun two = settle_run(clumps);
+    const ThreadRun again = settle_run(clumps);
     omp_set_num_threads(saved);
     double dx = 0, dw = 0;
     bool same = true;
@@ -661,9 +671,10 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
     INFO(fmt::format("1 vs 2 threads after 300 steps: max |dx| = {:.3e} m (radius 4.9-5.1 mm), max |d omega| = {:.3e} "
                      "rad/s, friction {:.9e} vs {:.9e} J, damping {:.9e} vs {:.9e} J, contacts {} vs {}",
                      dx, dw, one.friction, two.friction, one.damping, two.damping, one.contacts, two.contacts));
-    WARN(fmt::format("1 vs 2 threads: max |dx| = {:.3e} m, max |d omega| = {:.3e} rad/s, rel. friction {:.2e}, "
-                     "rel. damping {:.2e}",
-                     dx, dw, rel(two.friction, one.friction), rel(two.damping, one.damping)));
+    WARN(fmt::format("1 vs 2 threads{}: max |dx| = {:.3e} m, max |d omega| = {:.3e} rad/s, rel. friction {:.2e}, "
+                     "rel. damping {:.2e}, {} contacts",
+                     clumps ? " (with clumps)" : "", dx, dw, rel(two.friction, one.friction),
+                     rel(two.damping, one.damping), one.contacts));
     CHECK(same);  // deterministic for a given thread count
     CHECK(two.friction == again.friction);
     CHECK(dx < 1e-9);  // the per-thread force sums differ from the serial ones by rounding only
@@ -673,7 +684,7 @@ TEST_CASE("1 and 2 OpenMP threads give the same settling run to rounding; a thre
     CHECK(one.contacts == two.contacts);
     CHECK(one.contacts > 2000);  // a packing in contact, not a free fall
 #else
-    const ThreadRun a = settle_run(), b = settle_run();
+    const ThreadRun a = settle_run(clumps), b = settle_run(clumps);
     CHECK(a.x == b.x);
     WARN("built without OpenMP: only the repeatability of a serial run is checked");
 #endif

@@ -346,6 +346,7 @@ public:
         pair_perm(pp_);
         pair_perm(ppf_);
         release(q);
+        span_build_ = no_span;
         for (WallPair& c : pw_) c.pebble = static_cast<index_t>(out.pebble[c.pebble]);
         std::sort(pw_.begin(), pw_.end(),
                   [](const WallPair& a, const WallPair& b) { return pair_key(a.pebble, a.wall) < pair_key(b.pebble, b.wall); });
@@ -844,6 +845,7 @@ public:
         tmp.inverse_.resize(tmp.bodies_.size());
         for (std::size_t b = 0; b < tmp.bodies_.size(); ++b)
             tmp.inverse_[b] = Vec2(1 / tmp.bodies_.mass[b], 1 / tmp.bodies_.inertia[b]);
+        tmp.span_build_ = no_span;  // the pair list is another one now
         *this = std::move(tmp);
     }
 
@@ -1177,6 +1179,7 @@ private:
             }
         }
         pp_.swap(fresh);
+        span_build_ = no_span;
         ppf_.swap(fresh_flags);
         release(fresh);
         release(fresh_flags);
@@ -1233,6 +1236,22 @@ private:
             set_shear_force(c, 0);
         }
     }
+
+    /// Where a pass's sums go: F, T (and S, when not null) by body. With a band (threads),
+    /// the bodies from `band` on go to BF, BT (BS) at (body - band): a thread's chunk owns
+    /// the bodies below `band` and reaches at most a band beyond.
+    struct Sink {
+        Vec2* F;
+        real* T;
+        BodyStiffness* S;
+        std::size_t band = std::numeric_limits<std::size_t>::max();
+        Vec2* BF = nullptr;
+        real* BT = nullptr;
+        BodyStiffness* BS = nullptr;
+        [[nodiscard]] Vec2& f(std::size_t k) const noexcept { return k < band ? F[k] : BF[k - band]; }
+        [[nodiscard]] real& t(std::size_t k) const noexcept { return k < band ? T[k] : BT[k - band]; }
+        [[nodiscard]] BodyStiffness& s(std::size_t k) const noexcept { return k < band ? S[k] : BS[k - band]; }
+    };
 
     /// The one place a contact force acts on a body: the body at `b` receives `sign` F^[C]
     /// at `arm` from its centre of mass (sign -1 for side 1, the particle; +1 for side 2).
@@ -1354,7 +1373,7 @@ private:
         return 0.5 - gap / (opening * last_dt_);
     }
     /// Release correction of a pebble pair found apart at centre distance dist.
-    void pair_release(PairContact& c, const Vec2& d, real dist, Vec2* F, real* T) const noexcept {
+    void pair_release(PairContact& c, const Vec2& d, real dist, const Sink& K) const noexcept {
         const Vec2 n = d / dist;
         const real gap = dist - pr(c.i) - pr(c.j);
         Vec2 ai, aj;
@@ -1363,10 +1382,10 @@ private:
         if (f == 0) return;
         const Vec2 j = f * jump_force(law_, c.s, k);
         const index_t bi = pbody(c.i), bj = pbody(c.j);
-        F[bi] -= j;
-        T[bi] -= cross(ai, j);
-        F[bj] += j;
-        T[bj] += cross(aj, j);
+        K.f(bi) -= j;
+        K.t(bi) -= cross(ai, j);
+        K.f(bj) += j;
+        K.t(bj) += cross(aj, j);
     }
 
     /// Friction (slip) and dashpot dissipation of one law evaluation; shear_old is the
@@ -1423,8 +1442,8 @@ private:
 
     /// The pebble-pair pass, after the bodies' sums are reset. Serial, or with OpenMP on
     /// more than one thread: the contact list is cut into one fixed chunk per thread, each
-    /// thread sums into its own force/torque (and stiffness) buffer (thread 0 into the
-    /// bodies'), and the buffers are added per body in thread order. A run is thus
+    /// thread sums into the bodies it owns and into a band buffer for the few beyond, and
+    /// the bands are added in thread order (pair_contacts_parallel). A run is thus
     /// deterministic for a given thread count; different thread counts differ by the
     /// rounding of the sums.
     void pair_contacts() {
@@ -1437,8 +1456,21 @@ private:
 #endif
         const std::size_t nb = bodies_.size();
         for (std::size_t b = 0; b < nb; ++b) reset_sums(b);
-        pair_range(0, pp_.size(), bodies_.force.data(), bodies_.torque.data(), energy_,
-                   stiff_pass_ ? stiff_.data() : nullptr);
+        pair_range<false>(0, pp_.size(), Sink{bodies_.force.data(), bodies_.torque.data(),
+                                              stiff_pass_ ? stiff_.data() : nullptr},
+                          energy_);
+    }
+
+    /// The largest body(j) - body(i) of the pair list (pebbles are numbered in body order,
+    /// so it is >= 0), kept per neighbour build: how far beyond its bodies a chunk reaches.
+    [[nodiscard]] std::size_t pair_span() noexcept {
+        if (span_build_ != builds_) {
+            max_span_ = 0;
+            for (const PairContact& c : pp_)
+                max_span_ = std::max<std::size_t>(max_span_, pbody(c.j) - pbody(c.i));
+            span_build_ = builds_;
+        }
+        return max_span_;
     }
 
     /// A body's sums before a pass: gravity, no torque, no stiffness.
@@ -1449,15 +1481,20 @@ private:
     }
 
 #ifdef _OPENMP
+    /// The pair list in one chunk per thread, cut where the first body changes: chunk u
+    /// owns the bodies from its first pair's first body to the next chunk's, and sums into
+    /// them directly; the few bodies it reaches beyond (at most pair_span() on) go to its
+    /// band buffer, added in thread order after all chunks are done.
     void pair_contacts_parallel(int nt) {
         const std::size_t nb = bodies_.size(), nc = pp_.size();
-        const auto extra = static_cast<std::size_t>(nt - 1);
         const bool stiff = stiff_pass_;
-        if (thread_force_.size() != extra * nb) {
-            thread_force_.resize(extra * nb);
-            thread_torque_.resize(extra * nb);
+        const std::size_t span = std::min(pair_span() + 1, nb);
+        const auto extra = static_cast<std::size_t>(nt - 1);
+        if (thread_force_.size() != extra * span) {
+            thread_force_.resize(extra * span);
+            thread_torque_.resize(extra * span);
         }
-        if (stiff && thread_stiff_.size() != extra * nb) thread_stiff_.resize(extra * nb);
+        if (stiff && thread_stiff_.size() != extra * span) thread_stiff_.resize(extra * span);
         thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
         int team = 1;
 #pragma omp parallel num_threads(nt)
@@ -1466,39 +1503,43 @@ private:
             const auto m = static_cast<std::size_t>(omp_get_num_threads());
 #pragma omp single nowait
             team = static_cast<int>(m);
-            // thread 0 sums into the bodies' arrays, thread t > 0 into buffer t - 1
-            Vec2* F = bodies_.force.data();
-            real* T = bodies_.torque.data();
-            BodyStiffness* S = stiff ? stiff_.data() : nullptr;
-            // the pairs are sorted by their first body and j > i, so chunk t touches the
-            // bodies from its first pair's i on: its buffer is cleared and added from there
-            const auto first_body = [&](std::size_t u) -> std::size_t {
-                const std::size_t c = nc * u / m;
-                return c < nc ? pp_[c].i : nb;
+            const auto start = [&](std::size_t u) -> std::size_t {
+                std::size_t c = nc * u / m;
+                while (c > 0 && c < nc && pbody(pp_[c].i) == pbody(pp_[c - 1].i)) ++c;
+                return c;
             };
-            if (t > 0) {
-                const std::size_t lo = first_body(t);
-                F = thread_force_.data() + (t - 1) * nb;
-                T = thread_torque_.data() + (t - 1) * nb;
-                std::fill(F + lo, F + nb, Vec2::Zero());
-                std::fill(T + lo, T + nb, real(0));
+            const auto first_body = [&](std::size_t u) -> std::size_t {
+                if (u == 0) return 0;
+                const std::size_t c = start(u);
+                return c < nc ? pbody(pp_[c].i) : nb;
+            };
+            const auto band_length = [&](std::size_t u) { return std::min(span, nb - first_body(u + 1)); };
+            Sink K{bodies_.force.data(), bodies_.torque.data(), stiff ? stiff_.data() : nullptr};
+            if (t + 1 < m) {
+                K.band = first_body(t + 1);
+                K.BF = thread_force_.data() + t * span;
+                K.BT = thread_torque_.data() + t * span;
+                const std::size_t len = band_length(t);
+                std::fill(K.BF, K.BF + len, Vec2::Zero());
+                std::fill(K.BT, K.BT + len, real(0));
                 if (stiff) {
-                    S = thread_stiff_.data() + (t - 1) * nb;
-                    std::fill(S + lo, S + nb, BodyStiffness{});
+                    K.BS = thread_stiff_.data() + t * span;
+                    std::fill(K.BS, K.BS + len, BodyStiffness{});
                 }
             }
 #pragma omp for schedule(static)
             for (std::size_t b = 0; b < nb; ++b) reset_sums(b);
-            pair_range(nc * t / m, nc * (t + 1) / m, F, T, thread_energy_[t], S);
+            pair_range<true>(start(t), start(t + 1), K, thread_energy_[t]);
 #pragma omp barrier
-            const std::size_t lo1 = first_body(1);
-#pragma omp for schedule(static)
-            for (std::size_t b = lo1; b < nb; ++b)
-                for (std::size_t u = 1; u < m && first_body(u) <= b; ++u) {
-                    bodies_.force[b] += thread_force_[(u - 1) * nb + b];
-                    bodies_.torque[b] += thread_torque_[(u - 1) * nb + b];
-                    if (stiff) stiff_[b].merge(thread_stiff_[(u - 1) * nb + b]);
+#pragma omp single
+            for (std::size_t u = 0; u + 1 < m; ++u) {
+                const std::size_t b0 = first_body(u + 1), len = band_length(u);
+                for (std::size_t k = 0; k < len; ++k) {
+                    bodies_.force[b0 + k] += thread_force_[u * span + k];
+                    bodies_.torque[b0 + k] += thread_torque_[u * span + k];
+                    if (stiff) stiff_[b0 + k].merge(thread_stiff_[u * span + k]);
                 }
+            }
         }
         for (int t = 0; t < team; ++t) {
             const EnergyAccounts& e = thread_energy_[static_cast<std::size_t>(t)];
@@ -1508,23 +1549,24 @@ private:
     }
 #endif
 
-    /// Contacts [c0, c1) into F, T and, when S is not null, the stiffness sums S.
-    void pair_range(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E, BodyStiffness* S) noexcept {
+    /// Contacts [c0, c1) into the sink (Banded: it has a band).
+    template <bool Banded>
+    void pair_range(std::size_t c0, std::size_t c1, const Sink& K, EnergyAccounts& E) noexcept {
         if (discs_) {
             const bool extras = timing_on() || opt_.energy_accounts;
-            if (S)
-                extras ? disc_pairs<true, true>(c0, c1, F, T, E, S) : disc_pairs<true, false>(c0, c1, F, T, E, S);
+            if (K.S)
+                extras ? disc_pairs<true, true, Banded>(c0, c1, K, E) : disc_pairs<true, false, Banded>(c0, c1, K, E);
             else
-                extras ? disc_pairs<false, true>(c0, c1, F, T, E, S) : disc_pairs<false, false>(c0, c1, F, T, E, S);
+                extras ? disc_pairs<false, true, Banded>(c0, c1, K, E) : disc_pairs<false, false, Banded>(c0, c1, K, E);
         } else {
-            pebble_pairs(c0, c1, F, T, E, S);
+            pebble_pairs(c0, c1, K, E);
         }
     }
 
     /// An open pair that touched at the last pass: the timing correction of its release,
     /// then an all-zero record.
-    void open_pair(PairContact& c, std::uint8_t& flags, const Vec2& d, real d2, Vec2* F, real* T) const noexcept {
-        if (d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2), F, T);
+    void open_pair(PairContact& c, std::uint8_t& flags, const Vec2& d, real d2, const Sink& K) const noexcept {
+        if (d2 > 0 && timing_on()) pair_release(c, d, std::sqrt(d2), K);
         c.s = law_state{};
         flags = 0;
         set_shear_force(c, 0);
@@ -1534,11 +1576,18 @@ private:
     /// index (discs_): positions and radii are the bodies', the arms lie along the normal.
     /// Blocks of candidates are first sifted for touching pairs without a branch on the
     /// (unpredictable) outcome; the touching ones are then evaluated, their data still in
-    /// cache. Forces summed into F, T (per body); Stiff: the stiffness sums into S too; Extras:
-    /// the contact-timing correction and the energy accounts, when either is on.
-    template <bool Stiff, bool Extras>
-    void disc_pairs(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E,
-                    [[maybe_unused]] BodyStiffness* S) noexcept {
+    /// cache. Forces summed into out (per body); Stiff: the stiffness sums too; Extras: the
+    /// contact-timing correction and the energy accounts, when either is on; Banded: the
+    /// second body of a pair may lie in out's band (a thread's chunk; the first never does).
+    template <bool Stiff, bool Extras, bool Banded>
+    void disc_pairs(std::size_t c0, std::size_t c1, const Sink& out, EnergyAccounts& E) noexcept {
+        Vec2* F = out.F;
+        real* T = out.T;
+        [[maybe_unused]] BodyStiffness* S = out.S;
+        const auto second = [&](index_t b) -> std::pair<Vec2&, real&> {
+            if constexpr (Banded) return {out.f(b), out.t(b)};
+            else return {F[b], T[b]};
+        };
         // the arrays as local pointers: the force stores cannot then make the compiler
         // reload the vectors' data pointers
         const Vec2* X = bodies_.x.data();
@@ -1569,7 +1618,7 @@ private:
                 nh += touch;
                 // touching at the last pass, not now: one comparison, no branch on `touch`
                 if (unsigned(flags & touching_bit) > touch) [[unlikely]]
-                    open_pair(P[q], FL[q], d, d2, F, T);
+                    open_pair(P[q], FL[q], d, d2, out);
             }
             for (std::size_t h = 0; h < nh; ++h) {
                 const std::size_t q = q0 + hit[h];
@@ -1633,12 +1682,13 @@ private:
                 const real cn = n.x() * f.y() - n.y() * f.x();  // cross(n, f)
                 F[bi] -= f;
                 T[bi] -= si * cn;
-                F[bj] += f;
-                T[bj] -= sj * cn;
+                const auto [Fj, Tj] = second(bj);
+                Fj += f;
+                Tj -= sj * cn;
                 if constexpr (Stiff) {
                     const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
                     S[bi].add(kn, ks, n, si * n, 2);
-                    S[bj].add(kn, ks, n, -sj * n, 2);
+                    (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -sj * n, 2);
                 }
                 FL[q] = touching_bit;
                 set_shear_force(c, cf.shear);
@@ -1647,9 +1697,8 @@ private:
     }
 
     /// Contacts [c0, c1) of pp_ between pebbles of any bodies (clumps); forces summed into
-    /// F, T (per body); S (when not null): the stiffness sums too.
-    void pebble_pairs(std::size_t c0, std::size_t c1, Vec2* F, real* T, EnergyAccounts& E,
-                      BodyStiffness* S) noexcept {
+    /// out (per body), with the stiffness sums when out.S is not null.
+    void pebble_pairs(std::size_t c0, std::size_t c1, const Sink& out, EnergyAccounts& E) noexcept {
         // a clump exists (else the disc pass runs), so the pebble arrays do too
         const Vec2* X = pebbles_.x.data();
         const real* R = pebbles_.radius.data();
@@ -1665,7 +1714,7 @@ private:
             const real reach = R[c.i] + R[c.j];
             const real d2 = d.squaredNorm();
             if (d2 >= reach * reach || d2 <= 0) {
-                if (flags & touching_bit) open_pair(c, FL[q], d, d2, F, T);
+                if (flags & touching_bit) open_pair(c, FL[q], d, d2, out);
                 continue;
             }
             const real dist = std::sqrt(d2);
@@ -1682,14 +1731,14 @@ private:
                 const real frac = onset_fraction(overlap, k);
                 if (frac != 0) f += frac * jump_force(law, law_state{}, k);
             }
-            F[bi] -= f;
-            F[bj] += f;
-            T[bi] -= cross(ai, f);
-            T[bj] += cross(aj, f);
-            if (S) {
+            out.f(bi) -= f;
+            out.f(bj) += f;
+            out.t(bi) -= cross(ai, f);
+            out.t(bj) += cross(aj, f);
+            if (out.S) {
                 const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
-                S[bi].add(kn, ks, n, ai, 2);
-                S[bj].add(kn, ks, n, aj, 2);
+                out.s(bi).add(kn, ks, n, ai, 2);
+                out.s(bj).add(kn, ks, n, aj, 2);
             }
             FL[q] = touching_bit;
             set_shear_force(c, cf.shear);
@@ -2025,10 +2074,13 @@ private:
     /// centre, and pebbles_ holds nothing (the bodies' arrays serve); the first clump
     /// gives every disc its pebble record.
     bool implicit_ = true;
-    std::vector<Vec2> thread_force_;    ///< OpenMP pair pass: force buffers of threads 1.. (scratch)
+    std::vector<Vec2> thread_force_;    ///< OpenMP pair pass: the band buffers of threads 0 .. n-2 (scratch)
     std::vector<real> thread_torque_;
-    std::vector<BodyStiffness> thread_stiff_;  ///< OpenMP stiffness-refreshing pass: sums of threads 1..
+    std::vector<BodyStiffness> thread_stiff_;  ///< OpenMP stiffness-refreshing pass: their stiffness sums
     std::vector<EnergyAccounts> thread_energy_;
+    static constexpr std::size_t no_span = std::numeric_limits<std::size_t>::max();
+    std::size_t max_span_ = 0;         ///< pair_span() of the neighbour build span_build_
+    std::size_t span_build_ = no_span;  ///< no_span: pair_span() is to be recomputed
     bool dirty_ = true;
     bool stiff_pass_ = true;  ///< the last pass refreshed the stiffness sums (stiff_)
     real skin_ = 0;
