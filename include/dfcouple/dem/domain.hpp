@@ -1992,46 +1992,39 @@ private:
     /// max_b omega_b^2 (timestep.hpp); its body (the lowest of equal ones) in *which.
     [[nodiscard]] real max_omega2(std::size_t* which) const {
         const std::size_t nb = bodies_.size();
+        // the largest omega^2 of bodies [b0, b1) and its first body, into (w2, wb)
+        const auto sweep = [this](std::size_t b0, std::size_t b1, real& w2, std::size_t& wb) {
+            for (std::size_t b = b0; b < b1; ++b) {
+                const real o2 = body_omega2(b);
+                if (o2 > w2) {
+                    w2 = o2;
+                    wb = b;
+                }
+            }
+        };
         real w2 = 0;
         std::size_t wb = 0;
 #ifdef _OPENMP
         const int nt = omp_get_max_threads();
         if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
-            // static chunks in body order, each thread's maximum, then the threads in order:
-            // the same value and body as the serial sweep
+            // chunks in body order, then the threads' maxima in order: the serial result
             std::vector<real> tw(static_cast<std::size_t>(nt), 0);
             std::vector<std::size_t> tb(static_cast<std::size_t>(nt), 0);
 #pragma omp parallel num_threads(nt)
             {
-                real m = 0;
-                std::size_t mb = 0;
-#pragma omp for schedule(static)
-                for (std::size_t b = 0; b < nb; ++b) {
-                    const real o2 = body_omega2(b);
-                    if (o2 > m) {
-                        m = o2;
-                        mb = b;
-                    }
-                }
                 const auto t = static_cast<std::size_t>(omp_get_thread_num());
-                tw[t] = m;
-                tb[t] = mb;
+                const auto m = static_cast<std::size_t>(omp_get_num_threads());
+                sweep(nb * t / m, nb * (t + 1) / m, tw[t], tb[t]);
             }
             for (std::size_t t = 0; t < tw.size(); ++t)
                 if (tw[t] > w2) {
                     w2 = tw[t];
                     wb = tb[t];
                 }
-            if (which) *which = wb;
-            return w2;
-        }
+        } else
 #endif
-        for (std::size_t b = 0; b < nb; ++b) {
-            const real o2 = body_omega2(b);
-            if (o2 > w2) {
-                w2 = o2;
-                wb = b;
-            }
+        {
+            sweep(0, nb, w2, wb);
         }
         if (which) *which = wb;
         return w2;

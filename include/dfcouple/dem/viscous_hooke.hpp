@@ -41,23 +41,14 @@ struct ViscousHooke {
     [[nodiscard]] static real shear_stiffness(const params& p, const ContactKinematics& /*k*/) noexcept { return p.kt; }
 
     [[nodiscard]] static ContactForce force_in_frame(const params& p, state& s, const ContactFrame& k) noexcept {
-        ContactForce out;
         if (k.overlap <= 0) {
             s.shear = 0;
-            return out;
+            return {};
         }
+        // the dashpot per unit effective mass goes into F_n; the shear spring, the Coulomb
+        // cap on the damped F_n and the assembly are the common spring law's
         const real fn = p.kn * k.overlap - k.mass * p.gamma_n * k.normal_velocity;
-        real fs = s.shear - p.kt * k.shear_displacement;
-        const real limit = p.mu * std::abs(fn);
-        if (std::abs(fs) > limit) {
-            fs = std::copysign(limit, fs);
-            out.sliding = true;
-        }
-        s.shear = fs;
-        out.normal = fn;
-        out.shear = fs;
-        out.force = fn * k.normal + fs * perp(k.normal);
-        return out;
+        return spring_contact_force(fn, p.kn, p.kt, p.mu, 0, s.shear, k);
     }
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
         return force_in_frame(p, s, ContactFrame::of(k));
