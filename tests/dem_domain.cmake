@@ -1,6 +1,7 @@
 # dem::Domain's capabilities beyond the contact laws (tests/test_dem_domain.cpp):
 # contact visitor, bonds, servo, energy balance, diagnostics, VTK output, save/restore,
-# 1 vs 2 OpenMP threads, renumbering in bin order, the disc pass against the pebble pass.
+# 1 vs 2 OpenMP threads, renumbering in bin order, the disc pass against the pebble pass,
+# the cell grid against brute force.
 # include()d by tests/CMakeLists.txt; label dem.
 dfcouple_add_catch(NAME dem.visitor FILTER "[dem][visitor]" LABELS dem)
 dfcouple_add_catch(NAME dem.bonds FILTER "[dem][bonds]" LABELS dem)
@@ -11,6 +12,7 @@ dfcouple_add_catch(NAME dem.state FILTER "[dem][state]" LABELS dem)
 dfcouple_add_catch(NAME dem.threads FILTER "[dem][threads]" LABELS dem)
 dfcouple_add_catch(NAME dem.sort FILTER "[dem][sort]" LABELS dem)
 dfcouple_add_catch(NAME dem.paths FILTER "[dem][paths]" LABELS dem)
+dfcouple_add_catch(NAME dem.neighbours FILTER "[dem][neighbours]" LABELS dem)
 dfcouple_add_catch(NAME dem.vtk_write FILTER "[dem][output]" LABELS dem FIXTURES_SETUP dem_vtkfiles)
 
 # VTK's own reader checks the files the [dem][output] case wrote ($DFCOUPLE_TEST_OUT/dem_vtk);

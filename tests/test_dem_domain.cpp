@@ -1,7 +1,7 @@
 // dem::Domain's further capabilities (include/dfcouple/dem/): the contact visitor,
 // bonds that carry tension, the stress servo, energy accounts and diagnostics, VTK
-// output and save/restore, OpenMP thread counts. Tags
-// [dem][visitor|bonds|servo|balance|diagnostics|output|state|threads].
+// output and save/restore, OpenMP thread counts, the neighbour search. Tags
+// [dem][visitor|bonds|servo|balance|diagnostics|output|state|threads|sort|paths|neighbours].
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -824,5 +824,67 @@ TEST_CASE("the disc pass and the pebble pass give the same forces and motion", "
         CHECK(dt_ < 1e-9 * fscale * R0);
         CHECK(dx < 1e-14);
         if (extras) CHECK(rel(a.energy_accounts().friction, b.energy_accounts().friction) < 1e-9);
+    }
+}
+
+TEST_CASE("the cell grid finds exactly the pairs and wall candidates within the skin", "[dem][neighbours]") {
+    // polydisperse pebbles, some in bodies of two, against every pair by brute force; a
+    // second cloud with a few far outliers takes the grid's coarsening for sparse clouds
+    for (const bool sparse : {false, true}) {
+        std::mt19937_64 gen(sparse ? 5 : 3);
+        std::uniform_real_distribution<double> u(0, 1);
+        const std::size_t n = 1500;
+        std::vector<Vec2> x(n);
+        std::vector<double> r(n);
+        std::vector<dem::index_t> body(n);
+        dem::index_t b = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            x[i] = Vec2(0.5 * u(gen), 0.3 * u(gen));
+            r[i] = 0.002 + 0.004 * u(gen);
+            if (i > 0 && u(gen) < 0.2) {  // a second pebble of the body before, overlapping it
+                x[i] = x[i - 1] + Vec2(r[i - 1], 0);
+                body[i] = body[i - 1];
+            } else {
+                body[i] = b++;
+            }
+        }
+        if (sparse)
+            for (std::size_t i = 0; i < 5; ++i) x[i] = Vec2(40.0 * u(gen), -30.0 * u(gen));
+        dem::WallArrays w;
+        w.push(Vec2(0, 0), Vec2(0.5, 0));
+        w.push(Vec2(0.5, 0), Vec2(0.5, 0.3));
+        w.push(Vec2(0.1, 0.25), Vec2(0.35, 0.05));
+        const double skin = 0.001;
+        dem::CellGrid grid;
+        std::vector<dem::PairCandidate> pairs;
+        std::vector<dem::WallCandidate> walls;
+        grid.build(x, r, body.data(), w, skin, pairs, walls);
+        std::vector<dem::PairCandidate> want;
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i + 1; j < n; ++j) {
+                const double reach = r[i] + r[j] + skin;
+                if (body[i] != body[j] && (x[j] - x[i]).squaredNorm() < reach * reach)
+                    want.push_back({static_cast<dem::index_t>(i), static_cast<dem::index_t>(j)});
+            }
+        std::vector<dem::WallCandidate> want_walls;
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t k = 0; k < w.size(); ++k) {
+                const Vec2 cp = closest_on_segment(w.now[k].a, w.now[k].b, x[i]).point;
+                if ((cp - x[i]).norm() < r[i] + skin)
+                    want_walls.push_back({static_cast<dem::index_t>(i), static_cast<dem::index_t>(k)});
+            }
+        INFO("sparse " << sparse << ", grid " << grid.cells_x() << " x " << grid.cells_y());
+        CHECK(want.size() > n);  // a dense cloud: the check has pairs to find
+        CHECK(want_walls.size() > 20);
+        REQUIRE(pairs.size() == want.size());
+        std::size_t same = 0;
+        for (std::size_t q = 0; q < want.size(); ++q) same += pairs[q].i == want[q].i && pairs[q].j == want[q].j;
+        CHECK(same == want.size());
+        REQUIRE(walls.size() == want_walls.size());
+        same = 0;
+        for (std::size_t q = 0; q < want_walls.size(); ++q)
+            same += walls[q].pebble == want_walls[q].pebble && walls[q].wall == want_walls[q].wall;
+        CHECK(same == want_walls.size());
+        if (sparse) CHECK(grid.cell_size() > 2 * 0.006 + skin);  // coarsened
     }
 }

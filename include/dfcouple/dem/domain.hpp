@@ -558,7 +558,7 @@ public:
         add(walls_.now); add(walls_.last); add(walls_.at_build); add(walls_.stiffness); add(walls_.contacts);
         for (const auto& c : walls_.contacts) add(c);
         add(du_); add(dth_); add(stiff_); add(inverse_); add(kick_); add(p_at_build_);
-        add(pp_); add(ppf_); add(pw_); add(new_pw_); add(cand_pp_); add(cand_pw_); add(hits_); add(bonds_);
+        add(pp_); add(ppf_); add(pw_); add(new_pw_); add(cand_pw_); add(hits_); add(bonds_);
         add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_);
         return n;
     }
@@ -1143,7 +1143,7 @@ private:
         }
         update_discs();
         // only touching pairs carry history: keep those alone (in place) before the new list is
-        // built, so the old list, the candidates and the new list are not all held at once
+        // built, so the whole old list and the new one are not both held
         std::size_t kept = 0;
         for (std::size_t q = 0; q < pp_.size(); ++q)
             if (ppf_[q] & touching_bit) {
@@ -1154,39 +1154,37 @@ private:
         ppf_.resize(kept);
         pp_.shrink_to_fit();
         ppf_.shrink_to_fit();
-        // the candidate list grows by doubling: room for the last build's count and a margin
-        cand_pp_.reserve(candidates_ + candidates_ / 16);
-        grid_.build(pebble_positions(), pebble_radii(), implicit_ ? nullptr : pebbles_.body.data(), walls_, skin_,
-                    cand_pp_, cand_pw_);
-        candidates_ = cand_pp_.size();
-        // carry the history of pairs that stay candidates (both lists sorted by key)
-        // one list kept between rebuilds: the new one is built to size, the old one and the
-        // candidates are released after the merge
+        // the new list is built to the last build's count and a margin (it grows by doubling
+        // beyond), all fresh; then each old pair finds itself in it (both in key order, and a
+        // pair that touched is still a candidate but for a move beyond the skin) and hands
+        // over its history; the old list is released after
         std::vector<PairContact> fresh;
-        std::vector<std::uint8_t> fresh_flags;
-        fresh.reserve(cand_pp_.size());
-        fresh_flags.reserve(cand_pp_.size());
-        std::size_t o = 0;
-        for (const PairCandidate& c : cand_pp_) {
-            const std::uint64_t key = pair_key(c.i, c.j);
-            while (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) < key) ++o;
-            if (o < pp_.size() && pair_key(pp_[o].i, pp_[o].j) == key) {
-                fresh.push_back(pp_[o]);
-                fresh_flags.push_back(ppf_[o]);
-            } else {
-                fresh.push_back(PairContact{c.i, c.j, law_state{}, shear_slot{}});
-                fresh_flags.push_back(0);
+        fresh.reserve(candidates_ + candidates_ / 16);
+        grid_.build(
+            pebble_positions(), pebble_radii(), implicit_ ? nullptr : pebbles_.body.data(), walls_, skin_,
+            [&fresh](index_t i, const index_t* js, std::size_t n) {
+                for (std::size_t k = 0; k < n; ++k) fresh.push_back(PairContact{i, js[k], law_state{}, shear_slot{}});
+            },
+            cand_pw_);
+        std::vector<std::uint8_t> fresh_flags(fresh.size(), 0);
+        for (std::size_t o = 0, f = 0; o < pp_.size(); ++o) {
+            const std::uint64_t key = pair_key(pp_[o].i, pp_[o].j);
+            while (f < fresh.size() && pair_key(fresh[f].i, fresh[f].j) < key) ++f;
+            if (f == fresh.size()) break;
+            if (pair_key(fresh[f].i, fresh[f].j) == key) {
+                fresh[f] = pp_[o];
+                fresh_flags[f] = ppf_[o];
             }
         }
+        candidates_ = fresh.size();
         pp_.swap(fresh);
         span_build_ = no_span;
         ppf_.swap(fresh_flags);
         release(fresh);
         release(fresh_flags);
-        release(cand_pp_);
         new_pw_.clear();
         new_pw_.reserve(cand_pw_.size());
-        o = 0;
+        std::size_t o = 0;
         for (const WallCandidate& c : cand_pw_) {
             const std::uint64_t key = pair_key(c.pebble, c.wall);
             while (o < pw_.size() && pair_key(pw_[o].pebble, pw_[o].wall) < key) ++o;
@@ -2054,7 +2052,6 @@ private:
     std::vector<PairContact> pp_;
     std::vector<std::uint8_t> ppf_;  ///< flags of pp_ (touching_bit, bonded_bit)
     std::vector<WallPair> pw_, new_pw_;
-    std::vector<PairCandidate> cand_pp_;
     std::size_t candidates_ = 0;  ///< pebble pairs of the last neighbour build
     std::vector<WallCandidate> cand_pw_;
     std::vector<WallHit> hits_;

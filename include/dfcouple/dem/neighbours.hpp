@@ -38,10 +38,12 @@ struct WallCandidate {
 class CellGrid {
 public:
     /// Build the candidate lists for the pebbles (centres x, radii r, owning bodies; body
-    /// null: every pebble is a body of its own) and walls with the given skin (m).
+    /// null: every pebble is a body of its own) and walls with the given skin (m). The
+    /// pebble pairs go to emit(i, js, n) once per pebble i with candidates: its n partners
+    /// js[0..n), each > i and in ascending order, for i ascending.
+    template <class Emit>
     void build(std::span<const Vec2> x, std::span<const real> r, const index_t* body, const WallArrays& w, real skin,
-               std::vector<PairCandidate>& pairs, std::vector<WallCandidate>& walls) {
-        pairs.clear();
+               Emit&& emit, std::vector<WallCandidate>& walls) {
         walls.clear();
         const std::size_t n = x.size();
         if (n == 0) return;
@@ -73,35 +75,50 @@ public:
             ++start_[cell_[i] + 1];
         }
         for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
-        order_.resize(n);
-        fill_ = std::vector<std::size_t>(start_.begin(), start_.end() - 1);
-        for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_[i]]++] = static_cast<index_t>(i);  // ascending per cell
+        // the pebbles copied in cell order (ascending index within a cell): the cells of a
+        // row next to each other are then one stretch of memory, scanned without a gather
+        points_.resize(n);
+        {
+            std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+            for (std::size_t i = 0; i < n; ++i)
+                points_[fill[cell_[i]]++] = Point{x[i].x(), x[i].y(), r[i], static_cast<index_t>(i),
+                                                  body ? body[i] : static_cast<index_t>(i)};
+        }
 
-        // pebble pairs
+        // pebble pairs: for each pebble, the three rows of three cells around it, each one
+        // stretch; a candidate is kept without a branch on the (unpredictable) outcome
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t cx = cell_[i] % nx_, cy = cell_[i] / nx_;
-            const std::size_t first = pairs.size();
-            for (std::size_t yy = (cy > 0 ? cy - 1 : 0); yy <= std::min(cy + 1, ny_ - 1); ++yy)
-                for (std::size_t xx = (cx > 0 ? cx - 1 : 0); xx <= std::min(cx + 1, nx_ - 1); ++xx) {
-                    const std::size_t c = yy * nx_ + xx;
-                    for (std::size_t k = start_[c]; k < start_[c + 1]; ++k) {
-                        const index_t j = order_[k];
-                        if (j <= i || (body && body[j] == body[i])) continue;
-                        const real reach = r[i] + r[j] + skin;
-                        if ((x[j] - x[i]).squaredNorm() < reach * reach)
-                            pairs.push_back({static_cast<index_t>(i), j});
-                    }
+            const std::size_t x0 = cx > 0 ? cx - 1 : 0, x1 = std::min(cx + 1, nx_ - 1);
+            const real xi = x[i].x(), yi = x[i].y(), ri = r[i] + skin;
+            const auto self = static_cast<index_t>(i);
+            const index_t bi = body ? body[i] : self;
+            std::size_t found = 0;
+            for (std::size_t yy = (cy > 0 ? cy - 1 : 0); yy <= std::min(cy + 1, ny_ - 1); ++yy) {
+                const std::size_t k0 = start_[yy * nx_ + x0], k1 = start_[yy * nx_ + x1 + 1];
+                if (found + (k1 - k0) > partners_.size()) partners_.resize(2 * (found + (k1 - k0)));
+                index_t* out = partners_.data();
+                for (std::size_t k = k0; k < k1; ++k) {
+                    const Point& p = points_[k];
+                    const real dx = p.x - xi, dy = p.y - yi, reach = ri + p.r;
+                    out[found] = p.index;
+                    found += static_cast<std::size_t>(unsigned(p.index > self) & unsigned(p.body != bi) &
+                                                      unsigned(dx * dx + dy * dy < reach * reach));
                 }
-            // sort i's few candidates by j: insertion sort (a handful per pebble)
-            for (std::size_t q = first + 1; q < pairs.size(); ++q) {
-                const PairCandidate key = pairs[q];
-                std::size_t r = q;
-                while (r > first && pairs[r - 1].j > key.j) {
-                    pairs[r] = pairs[r - 1];
-                    --r;
-                }
-                pairs[r] = key;
             }
+            if (found == 0) continue;
+            // i's few partners sorted: insertion sort (a handful per pebble)
+            index_t* js = partners_.data();
+            for (std::size_t q = 1; q < found; ++q) {
+                const index_t key = js[q];
+                std::size_t s = q;
+                while (s > 0 && js[s - 1] > key) {
+                    js[s] = js[s - 1];
+                    --s;
+                }
+                js[s] = key;
+            }
+            emit(self, static_cast<const index_t*>(js), found);
         }
 
         // pebble-wall pairs: the cells under each wall's bounding box, grown by r_max + skin
@@ -117,7 +134,7 @@ public:
                 for (long xx = x0; xx <= x1; ++xx) {
                     const std::size_t c = static_cast<std::size_t>(yy) * nx_ + static_cast<std::size_t>(xx);
                     for (std::size_t q = start_[c]; q < start_[c + 1]; ++q) {
-                        const index_t i = order_[q];
+                        const index_t i = points_[q].index;
                         const Vec2 cp = closest_on_segment(k.a, k.b, x[i]).point;
                         const real reach = r[i] + skin;
                         if ((cp - x[i]).squaredNorm() < reach * reach)
@@ -130,9 +147,21 @@ public:
         });
         // the cell index is scratch between builds: released, not kept
         release(start_);
-        release(fill_);
         release(cell_);
-        release(order_);
+        release(points_);
+        release(partners_);
+    }
+
+    /// The same, the pebble pairs into a list sorted by (i, j).
+    void build(std::span<const Vec2> x, std::span<const real> r, const index_t* body, const WallArrays& w, real skin,
+               std::vector<PairCandidate>& pairs, std::vector<WallCandidate>& walls) {
+        pairs.clear();
+        build(
+            x, r, body, w, skin,
+            [&pairs](index_t i, const index_t* js, std::size_t n) {
+                for (std::size_t k = 0; k < n; ++k) pairs.push_back({i, js[k]});
+            },
+            walls);
     }
 
     [[nodiscard]] real cell_size() const noexcept { return h_; }
@@ -157,8 +186,14 @@ private:
     real h_ = 1;
     Vec2 lo_ = Vec2::Zero();
     std::size_t nx_ = 1, ny_ = 1;
-    std::vector<std::size_t> start_, fill_, cell_;
-    std::vector<index_t> order_;
+    /// A pebble in the cell-ordered copy.
+    struct Point {
+        real x, y, r;
+        index_t index, body;
+    };
+    std::vector<std::size_t> start_, cell_;
+    std::vector<Point> points_;
+    std::vector<index_t> partners_;  ///< one pebble's candidates, before sorting
 };
 
 }  // namespace dfcouple::dem
