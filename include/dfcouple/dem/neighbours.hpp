@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "dfcouple/core/error.hpp"
@@ -69,57 +70,38 @@ public:
         lo_ = lo;
         const std::size_t nc = nx_ * ny_;
         start_.assign(nc + 1, 0);
-        cell_.resize(n);
+        cx_.resize(n);
+        cy_.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
-            cell_[i] = cell_of(x[i]);
-            ++start_[cell_[i] + 1];
+            const auto [ix, iy] = cell_of(x[i]);
+            cx_[i] = static_cast<std::uint32_t>(ix);
+            cy_[i] = static_cast<std::uint32_t>(iy);
+            ++start_[iy * nx_ + ix + 1];
         }
         for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
-        // the pebbles copied in cell order (ascending index within a cell): the cells of a
-        // row next to each other are then one stretch of memory, scanned without a gather
-        points_.resize(n);
+        // the pebbles copied in cell order (ascending index within a cell), one array per
+        // field: the cells of a row next to each other are then one stretch of memory,
+        // scanned without a gather
+        px_.resize(n);
+        py_.resize(n);
+        pr_.resize(n);
+        pi_.resize(n);
+        pb_.resize(body ? n : 0);
         {
             std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
-            for (std::size_t i = 0; i < n; ++i)
-                points_[fill[cell_[i]]++] = Point{x[i].x(), x[i].y(), r[i], static_cast<index_t>(i),
-                                                  body ? body[i] : static_cast<index_t>(i)};
-        }
-
-        // pebble pairs: for each pebble, the three rows of three cells around it, each one
-        // stretch; a candidate is kept without a branch on the (unpredictable) outcome
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::size_t cx = cell_[i] % nx_, cy = cell_[i] / nx_;
-            const std::size_t x0 = cx > 0 ? cx - 1 : 0, x1 = std::min(cx + 1, nx_ - 1);
-            const real xi = x[i].x(), yi = x[i].y(), ri = r[i] + skin;
-            const auto self = static_cast<index_t>(i);
-            const index_t bi = body ? body[i] : self;
-            std::size_t found = 0;
-            for (std::size_t yy = (cy > 0 ? cy - 1 : 0); yy <= std::min(cy + 1, ny_ - 1); ++yy) {
-                const std::size_t k0 = start_[yy * nx_ + x0], k1 = start_[yy * nx_ + x1 + 1];
-                if (found + (k1 - k0) > partners_.size()) partners_.resize(2 * (found + (k1 - k0)));
-                index_t* out = partners_.data();
-                for (std::size_t k = k0; k < k1; ++k) {
-                    const Point& p = points_[k];
-                    const real dx = p.x - xi, dy = p.y - yi, reach = ri + p.r;
-                    out[found] = p.index;
-                    found += static_cast<std::size_t>(unsigned(p.index > self) & unsigned(p.body != bi) &
-                                                      unsigned(dx * dx + dy * dy < reach * reach));
-                }
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::size_t k = fill[cy_[i] * nx_ + cx_[i]]++;
+                px_[k] = x[i].x();
+                py_[k] = x[i].y();
+                pr_[k] = r[i];
+                pi_[k] = static_cast<index_t>(i);
+                if (body) pb_[k] = body[i];
             }
-            if (found == 0) continue;
-            // i's few partners sorted: insertion sort (a handful per pebble)
-            index_t* js = partners_.data();
-            for (std::size_t q = 1; q < found; ++q) {
-                const index_t key = js[q];
-                std::size_t s = q;
-                while (s > 0 && js[s - 1] > key) {
-                    js[s] = js[s - 1];
-                    --s;
-                }
-                js[s] = key;
-            }
-            emit(self, static_cast<const index_t*>(js), found);
         }
+        if (body)
+            pebble_pairs<true>(x, r, body, skin, emit);
+        else
+            pebble_pairs<false>(x, r, body, skin, emit);
 
         // pebble-wall pairs: the cells under each wall's bounding box, grown by r_max + skin
         for (std::size_t wi = 0; wi < w.size(); ++wi) {
@@ -134,7 +116,7 @@ public:
                 for (long xx = x0; xx <= x1; ++xx) {
                     const std::size_t c = static_cast<std::size_t>(yy) * nx_ + static_cast<std::size_t>(xx);
                     for (std::size_t q = start_[c]; q < start_[c + 1]; ++q) {
-                        const index_t i = points_[q].index;
+                        const index_t i = pi_[q];
                         const Vec2 cp = closest_on_segment(k.a, k.b, x[i]).point;
                         const real reach = r[i] + skin;
                         if ((cp - x[i]).squaredNorm() < reach * reach)
@@ -147,8 +129,13 @@ public:
         });
         // the cell index is scratch between builds: released, not kept
         release(start_);
-        release(cell_);
-        release(points_);
+        release(cx_);
+        release(cy_);
+        release(px_);
+        release(py_);
+        release(pr_);
+        release(pi_);
+        release(pb_);
         release(partners_);
     }
 
@@ -169,11 +156,54 @@ public:
     [[nodiscard]] std::size_t cells_y() const noexcept { return ny_; }
 
 private:
-    [[nodiscard]] std::size_t cell_of(const Vec2& x) const noexcept {
-        const auto ix = std::min(static_cast<std::size_t>((x.x() - lo_.x()) / h_), nx_ - 1);
-        const auto iy = std::min(static_cast<std::size_t>((x.y() - lo_.y()) / h_), ny_ - 1);
-        return iy * nx_ + ix;
+    /// The cell (column, row) of a point in the grid (clamped to the last cell: the
+    /// bounding box's far edge).
+    [[nodiscard]] std::pair<std::size_t, std::size_t> cell_of(const Vec2& x) const noexcept {
+        return {std::min(static_cast<std::size_t>((x.x() - lo_.x()) / h_), nx_ - 1),
+                std::min(static_cast<std::size_t>((x.y() - lo_.y()) / h_), ny_ - 1)};
     }
+
+    /// For each pebble, the three rows of three cells around it, each one stretch; a
+    /// candidate is kept without a branch on the (unpredictable) outcome. Bodies: pebbles
+    /// of one body are no pair.
+    template <bool Bodies, class Emit>
+    void pebble_pairs(std::span<const Vec2> x, std::span<const real> r, const index_t* body, real skin, Emit& emit) {
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const std::size_t cx = cx_[i], cy = cy_[i];
+            const std::size_t x0 = cx > 0 ? cx - 1 : 0, x1 = std::min(cx + 1, nx_ - 1);
+            const std::size_t y0 = cy > 0 ? cy - 1 : 0, y1 = std::min(cy + 1, ny_ - 1);
+            const real xi = x[i].x(), yi = x[i].y(), ri = r[i] + skin;
+            const auto self = static_cast<index_t>(i);
+            [[maybe_unused]] const index_t bi = Bodies ? body[i] : self;
+            std::size_t found = 0;
+            for (std::size_t yy = y0; yy <= y1; ++yy) {
+                const std::size_t k0 = start_[yy * nx_ + x0], k1 = start_[yy * nx_ + x1 + 1];
+                if (found + (k1 - k0) > partners_.size()) partners_.resize(2 * (found + (k1 - k0)));
+                index_t* out = partners_.data();
+                for (std::size_t k = k0; k < k1; ++k) {
+                    const real dx = px_[k] - xi, dy = py_[k] - yi, reach = ri + pr_[k];
+                    out[found] = pi_[k];
+                    unsigned keep = unsigned(pi_[k] > self) & unsigned(dx * dx + dy * dy < reach * reach);
+                    if constexpr (Bodies) keep &= unsigned(pb_[k] != bi);
+                    found += keep;
+                }
+            }
+            if (found == 0) continue;
+            // i's few partners sorted: insertion sort (a handful per pebble)
+            index_t* js = partners_.data();
+            for (std::size_t q = 1; q < found; ++q) {
+                const index_t key = js[q];
+                std::size_t s = q;
+                while (s > 0 && js[s - 1] > key) {
+                    js[s] = js[s - 1];
+                    --s;
+                }
+                js[s] = key;
+            }
+            emit(self, static_cast<const index_t*>(js), found);
+        }
+    }
+
     /// Cells [c0, c1] covering [a, b] along one axis; false when outside the grid.
     [[nodiscard]] bool cell_range(real a, real b, real origin, std::size_t count, long& c0, long& c1) const noexcept {
         const real fa = std::floor((a - origin) / h_), fb = std::floor((b - origin) / h_);
@@ -186,13 +216,10 @@ private:
     real h_ = 1;
     Vec2 lo_ = Vec2::Zero();
     std::size_t nx_ = 1, ny_ = 1;
-    /// A pebble in the cell-ordered copy.
-    struct Point {
-        real x, y, r;
-        index_t index, body;
-    };
-    std::vector<std::size_t> start_, cell_;
-    std::vector<Point> points_;
+    std::vector<std::size_t> start_;    ///< first pebble of each cell in the copy
+    std::vector<std::uint32_t> cx_, cy_;  ///< each pebble's cell column and row
+    std::vector<real> px_, py_, pr_;      ///< the copy in cell order: centre, radius,
+    std::vector<index_t> pi_, pb_;        ///< index and body (bodies given only)
     std::vector<index_t> partners_;  ///< one pebble's candidates, before sorting
 };
 
