@@ -10,8 +10,12 @@
 // dem::Domain::memory_bytes() reports per disc, held_bytes_per_disc), contacts
 // per disc 2 N_c / N (disc-disc contacts with overlap > 0) and the end state (centre-of-
 // mass height, kinetic and rotational energy); then a ratio line per N, an agreement
-// line per N (contacts per disc within 3 %, centre-of-mass height within 0.1 %), and
-// last {"ratio_vs_lammps_40k": R}.
+// line per N (contacts per disc within 3 %, centre-of-mass height within 0.1 %); then,
+// for the flat-cost figure, all sizes once more in one process, in turns of 100 steps
+// (family "dense2d_interleaved", one line per N, and a line of code "flat_cost" with the
+// largest over the smallest cost per particle-step and the largest deviation from their
+// mean): a shared machine's speed drifts by tens of percent over minutes, and runs of
+// the sizes one after another would chart the drift; last {"ratio_vs_lammps_40k": R}.
 //
 // Environment: DFCOUPLE_DENSE_STEPS (default 5000), DFCOUPLE_DENSE_160K=1,
 // DFCOUPLE_PEERS (the peers' directory; default ../shared/peers from the repository
@@ -19,7 +23,7 @@
 // DFCOUPLE_DENSE_N (a comma-free single N to run alone, e.g. for profiling),
 // DFCOUPLE_DENSE_NO_LAMMPS=1 (our side only), DFCOUPLE_DENSE_REPEAT (default 1: runs of
 // each code per N, taken in turns, the fastest loop reported; the end state is the same
-// in every run).
+// in every run), DFCOUPLE_DENSE_INTERLEAVE=0 (no interleaved run).
 // OMP_NUM_THREADS sets our side's threads (the record's "threads"; dem::Domain's pair
 // pass and body loops use OpenMP); LAMMPS runs serial (one MPI rank) in every case.
 #include <sys/resource.h>
@@ -34,6 +38,7 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -95,34 +100,50 @@ fs::path peers_dir() {
     throw io_error("dfcouple: bench_dem_dense: the peers' directory (../shared/peers) was not found; set DFCOUPLE_PEERS");
 }
 
-EndState run_dfcouple(const fs::path& data, long steps) {
-    bench::Timer wall;
-    EndState r;
+using Dense = dem::Domain<dem::ViscousHooke>;
+
+/// The dense2d scene from a packing file, its bodies in bin order and its first force
+/// pass done (the neighbour lists built), as LAMMPS's setup.
+std::unique_ptr<Dense> make_scene(const fs::path& data) {
     dem::DomainOptions opt;
     opt.gravity = Vec2(0, -g);
     opt.skin = skin;
     opt.energy_accounts = false;          // LAMMPS keeps no such books
     opt.correct_contact_timing = false;   // LAMMPS's plain sampled contacts: the same scheme
-    dem::Domain<dem::ViscousHooke> d(law, opt);
+    auto d = std::make_unique<Dense>(law, opt);
     {
         const dem::LammpsData in = dem::read_lammps_data(data);
         const double w = in.hi.x(), top = 4 * in.hi.y() + 1;
-        d.add_wall(Vec2(0, -0.1), Vec2(0, top));  // x = 0
-        d.add_wall(Vec2(w, -0.1), Vec2(w, top));  // x = W
-        d.add_wall(Vec2(-0.1, 0), Vec2(w + 0.1, 0));  // floor
-        d.reserve(in.discs.size());
-        for (const dem::LammpsDisc& a : in.discs) d.add_disc(a.x, a.radius, rho, a.v, a.omega);
+        d->add_wall(Vec2(0, -0.1), Vec2(0, top));  // x = 0
+        d->add_wall(Vec2(w, -0.1), Vec2(w, top));  // x = W
+        d->add_wall(Vec2(-0.1, 0), Vec2(w + 0.1, 0));  // floor
+        d->reserve(in.discs.size());
+        for (const dem::LammpsDisc& a : in.discs) d->add_disc(a.x, a.radius, rho, a.v, a.omega);
     }
     // bodies renumbered in bin order (sort_bodies) before the setup and every sort_every steps
     // in the loop, as LAMMPS sorts its atoms (atom_modify sort, every 1000 steps by default)
-    d.sort_bodies();
-    d.compute_forces();  // the first build outside the loop, as LAMMPS's setup
-    bench::Timer t;
-    d.integrate(dt);
-    for (long s = 1; s < steps; ++s) {
-        if (s % sort_every == 0) d.sort_bodies();
-        d.step(dt);
+    d->sort_bodies();
+    d->compute_forces();  // the first build outside the loop, as LAMMPS's setup
+    return d;
+}
+
+/// Step s of the loop (s = 0, 1, ...): the first integrates the setup's forces.
+void loop_step(Dense& d, long s) {
+    if (s == 0) {
+        d.integrate(dt);
+        return;
     }
+    if (s % sort_every == 0) d.sort_bodies();
+    d.step(dt);
+}
+
+EndState run_dfcouple(const fs::path& data, long steps) {
+    bench::Timer wall;
+    EndState r;
+    const std::unique_ptr<Dense> scene = make_scene(data);
+    Dense& d = *scene;
+    bench::Timer t;
+    for (long s = 0; s < steps; ++s) loop_step(d, s);
     r.loop_s = t.seconds();
     d.compute_forces();  // the end state's contacts
     const std::size_t n = d.body_count();
@@ -141,6 +162,31 @@ EndState run_dfcouple(const fs::path& data, long steps) {
     r.held_bytes = static_cast<double>(d.memory_bytes());
     r.wall_s = wall.seconds();
     return r;
+}
+
+/// The sizes side by side in one process, in turns of `turn` steps each, so that all of
+/// them see the same spells of a shared machine (whose speed drifts by tens of percent
+/// over minutes): the loop time of each, for the flat-cost figure.
+struct Interleaved {
+    double loop_s = 0, setup_s = 0;
+    long builds = 0;
+};
+std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, long steps, long turn) {
+    std::vector<Interleaved> out(files.size());
+    std::vector<std::unique_ptr<Dense>> scenes;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        bench::Timer t;
+        scenes.push_back(make_scene(files[k]));
+        out[k].setup_s = t.seconds();
+    }
+    for (long s0 = 0; s0 < steps; s0 += turn)
+        for (std::size_t k = 0; k < scenes.size(); ++k) {
+            bench::Timer t;
+            for (long s = s0; s < std::min(steps, s0 + turn); ++s) loop_step(*scenes[k], s);
+            out[k].loop_s += t.seconds();
+        }
+    for (std::size_t k = 0; k < scenes.size(); ++k) out[k].builds = static_cast<long>(scenes[k]->neighbour_builds());
+    return out;
 }
 
 std::optional<EndState> run_lammps(const fs::path& peers, const fs::path& data, long steps) {
@@ -246,12 +292,14 @@ int main() try {
     bool all_agree = true;
     std::optional<std::pair<long, double>> prev_ours, prev_peer;  // (n, peak bytes) of the previous size
     double prev_rss_end = 0;
+    std::vector<std::pair<long, fs::path>> ran;  // the sizes whose file was found
     for (const long n : sizes) {
         const fs::path data = peers / "data" / fmt::format("dense_{}.data", n);
         if (!fs::exists(data)) {
             bench::note("bench_dem_dense: {} not found, skipped\n", data.string());
             continue;
         }
+        ran.emplace_back(n, data);
         bench::note("bench_dem_dense: N = {}, {} steps: dfcouple{} ...\n", n, steps, with_lammps ? " and LAMMPS" : "");
         EndState ours = run_dfcouple(data, steps);
         std::optional<EndState> peer;
@@ -305,6 +353,53 @@ int main() try {
                     100 * dz, 100 * dy, ok ? "agree" : "DISAGREE");
         bench::note("  ratio (dfcouple / LAMMPS particle-steps/s): {:.2f}\n", ro.rate() / rp.rate());
         if (n == 40000) ratio40 = ro.rate() / rp.rate();
+    }
+    // the flat-cost figure: every size once more, interleaved (DFCOUPLE_DENSE_INTERLEAVE=0: not)
+    if (ran.size() >= 2 && env_or("DFCOUPLE_DENSE_INTERLEAVE", "1") != "0") {
+        constexpr long turn = 100;
+        bench::note("bench_dem_dense: the {} sizes interleaved in turns of {} steps, {} steps each ...\n", ran.size(),
+                    turn, steps);
+        std::vector<fs::path> files;
+        for (const auto& [n, f] : ran) files.push_back(f);
+        const std::vector<Interleaved> t = run_interleaved(files, steps, turn);
+        std::vector<double> ns;
+        for (std::size_t k = 0; k < ran.size(); ++k) {
+            const bench::Record rec{.bench = bench_name,
+                                    .code = "dfcouple",
+                                    .case_name = fmt::format("dense2d_{}", ran[k].first),
+                                    .family = "dense2d_interleaved",
+                                    .n = ran[k].first,
+                                    .steps = steps,
+                                    .threads = bench::env_threads(),
+                                    .loop_s = t[k].loop_s,
+                                    .wall_s = t[k].loop_s + t[k].setup_s};
+            ns.push_back(1e9 / rec.rate());
+            bench::record(rec)
+                .add("ns_per_particle_step", ns.back())
+                .add("neighbour_builds", t[k].builds)
+                .add("turn_steps", turn)
+                .add("load1", bench::load_average())
+                .print();
+            bench::note("  interleaved N = {}: {:.1f} ns per particle-step, {} neighbour builds\n", ran[k].first,
+                        ns.back(), t[k].builds);
+        }
+        const auto [lo, hi] = std::minmax_element(ns.begin(), ns.end());
+        double mean = 0;
+        for (const double x : ns) mean += x / static_cast<double>(ns.size());
+        double dev = 0;
+        for (const double x : ns) dev = std::max(dev, std::abs(x / mean - 1));
+        bench::JsonLine()
+            .add("bench", bench_name)
+            .add("code", "flat_cost")
+            .add("case", "dense2d_interleaved")
+            .add("n_min", ran.front().first)
+            .add("n_max", ran.back().first)
+            .add("max_over_min", *hi / *lo)
+            .add("max_dev_from_mean", dev)
+            .print();
+        bench::note("  cost per particle-step, interleaved: largest / smallest {:.3f}, largest deviation from the mean "
+                    "{:.1f} %\n",
+                    *hi / *lo, 100 * dev);
     }
     bench::JsonLine().add("ratio_vs_lammps_40k", ratio40).print();
     return all_agree ? 0 : 1;
