@@ -23,7 +23,11 @@
 // DFCOUPLE_DENSE_N (a comma-free single N to run alone, e.g. for profiling),
 // DFCOUPLE_DENSE_NO_LAMMPS=1 (our side only), DFCOUPLE_DENSE_REPEAT (default 1: runs of
 // each code per N, taken in turns, the fastest loop reported; the end state is the same
-// in every run), DFCOUPLE_DENSE_INTERLEAVE=0 (no interleaved run).
+// in every run), DFCOUPLE_DENSE_INTERLEAVE=0 (no interleaved run of the sizes),
+// DFCOUPLE_DENSE_THREAD_AB=0 (no interleaved run of 1 and 2 threads at 40 000 discs:
+// with OpenMP, one scene stepped on 1 thread and its twin on 2 in turns of 100 steps,
+// a line of family "dense2d_interleaved_<k>threads" for each, and one of code
+// "thread_speedup").
 // OMP_NUM_THREADS sets our side's threads (the record's "threads"; dem::Domain's pair
 // pass and body loops use OpenMP); LAMMPS runs serial (one MPI rank) in every case.
 #include <sys/resource.h>
@@ -45,6 +49,10 @@
 #include <vector>
 
 #include <fmt/format.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "bench.hpp"
 #include "dfcouple/dem/domain.hpp"
@@ -188,6 +196,34 @@ std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, lon
     for (std::size_t k = 0; k < scenes.size(); ++k) out[k].builds = static_cast<long>(scenes[k]->neighbour_builds());
     return out;
 }
+
+#ifdef _OPENMP
+/// One scene stepped with 1 thread and its twin with `threads`, in turns of `turn` steps
+/// (the thread count set before each turn): loop and setup times of both.
+struct ThreadsInterleaved {
+    double loop1_s = 0, loopn_s = 0, setup_s = 0;  ///< setup_s: of each scene
+};
+ThreadsInterleaved run_threads_interleaved(const fs::path& file, long steps, int threads, long turn) {
+    const int before = omp_get_max_threads();
+    ThreadsInterleaved r;
+    bench::Timer setup;
+    const std::unique_ptr<Dense> one = make_scene(file), many = make_scene(file);
+    r.setup_s = setup.seconds() / 2;
+    for (long s0 = 0; s0 < steps; s0 += turn) {
+        const long s1 = std::min(steps, s0 + turn);
+        omp_set_num_threads(1);
+        bench::Timer a;
+        for (long s = s0; s < s1; ++s) loop_step(*one, s);
+        r.loop1_s += a.seconds();
+        omp_set_num_threads(threads);
+        bench::Timer b;
+        for (long s = s0; s < s1; ++s) loop_step(*many, s);
+        r.loopn_s += b.seconds();
+    }
+    omp_set_num_threads(before);
+    return r;
+}
+#endif
 
 std::optional<EndState> run_lammps(const fs::path& peers, const fs::path& data, long steps) {
     const std::string lmp = env_or("DFCOUPLE_LAMMPS", "lmp");
@@ -401,6 +437,45 @@ int main() try {
                     "{:.1f} %\n",
                     *hi / *lo, 100 * dev);
     }
+    // the two-thread speed-up at 40 000 discs, both counts interleaved (DFCOUPLE_DENSE_THREAD_AB=0: not)
+#ifdef _OPENMP
+    const auto at40 = std::find_if(ran.begin(), ran.end(), [](const auto& r) { return r.first == 40000; });
+    if (at40 != ran.end() && env_or("DFCOUPLE_DENSE_THREAD_AB", "1") != "0") {
+        constexpr long turn = 100;
+        constexpr int threads = 2;
+        bench::note("bench_dem_dense: N = 40000, 1 and {} threads interleaved in turns of {} steps, {} steps each ...\n",
+                    threads, turn, steps);
+        const ThreadsInterleaved r = run_threads_interleaved(at40->second, steps, threads, turn);
+        const double t1 = r.loop1_s, tn = r.loopn_s;
+        for (const auto& [th, t] : {std::pair{1, t1}, std::pair{threads, tn}}) {
+            const bench::Record rec{.bench = bench_name,
+                                    .code = "dfcouple",
+                                    .case_name = "dense2d_40000",
+                                    .family = fmt::format("dense2d_interleaved_{}threads", th),
+                                    .n = 40000,
+                                    .steps = steps,
+                                    .threads = th,
+                                    .loop_s = t,
+                                    .wall_s = t + r.setup_s};
+            bench::record(rec)
+                .add("ns_per_particle_step", 1e9 / rec.rate())
+                .add("turn_steps", turn)
+                .add("load1", bench::load_average())
+                .print();
+        }
+        bench::JsonLine()
+            .add("bench", bench_name)
+            .add("code", "thread_speedup")
+            .add("case", "dense2d_40000")
+            .add("n", 40000)
+            .add("threads", threads)
+            .add("speedup", t1 / tn)
+            .print();
+        bench::note("  1 thread {:.1f}, {} threads {:.1f} ns per particle-step: speed-up {:.2f}\n",
+                    1e9 * t1 / (40000.0 * static_cast<double>(steps)), threads,
+                    1e9 * tn / (40000.0 * static_cast<double>(steps)), t1 / tn);
+    }
+#endif
     bench::JsonLine().add("ratio_vs_lammps_40k", ratio40).print();
     return all_agree ? 0 : 1;
 } catch (const std::exception& e) {
