@@ -25,11 +25,13 @@
 // each code per N, taken in turns, the fastest loop reported; the end state is the same
 // in every run), DFCOUPLE_DENSE_INTERLEAVE=0 (no interleaved run of the sizes),
 // DFCOUPLE_DENSE_THREAD_AB=0 (no interleaved run of 1 and 2 threads at 40 000 discs:
-// with OpenMP, one scene stepped on 1 thread and its twin on 2 in turns of 100 steps,
+// with OpenMP and at least 2 CPUs in the process's affinity mask (not under taskset -c 0),
+// one scene stepped on 1 thread and its twin on 2 in turns of 100 steps,
 // a line of family "dense2d_interleaved_<k>threads" for each, and one of code
 // "thread_speedup").
 // OMP_NUM_THREADS sets our side's threads (the record's "threads"; dem::Domain's pair
 // pass and body loops use OpenMP); LAMMPS runs serial (one MPI rank) in every case.
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -195,6 +197,13 @@ std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, lon
         }
     for (std::size_t k = 0; k < scenes.size(); ++k) out[k].builds = static_cast<long>(scenes[k]->neighbour_builds());
     return out;
+}
+
+/// The CPUs this process may run on (its affinity mask, as taskset sets it), 0 when unknown.
+int usable_cpus() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 0;
 }
 
 #ifdef _OPENMP
@@ -440,9 +449,13 @@ int main() try {
     // the two-thread speed-up at 40 000 discs, both counts interleaved (DFCOUPLE_DENSE_THREAD_AB=0: not)
 #ifdef _OPENMP
     const auto at40 = std::find_if(ran.begin(), ran.end(), [](const auto& r) { return r.first == 40000; });
-    if (at40 != ran.end() && env_or("DFCOUPLE_DENSE_THREAD_AB", "1") != "0") {
+    constexpr int threads = 2;
+    if (at40 != ran.end() && env_or("DFCOUPLE_DENSE_THREAD_AB", "1") != "0" && usable_cpus() < threads) {
+        bench::note("bench_dem_dense: 1 and {} threads not compared: this process may run on {} CPU(s) only "
+                    "(taskset?); run the bench at N = 40000 without pinning for it\n",
+                    threads, usable_cpus());
+    } else if (at40 != ran.end() && env_or("DFCOUPLE_DENSE_THREAD_AB", "1") != "0") {
         constexpr long turn = 100;
-        constexpr int threads = 2;
         bench::note("bench_dem_dense: N = 40000, 1 and {} threads interleaved in turns of {} steps, {} steps each ...\n",
                     threads, turn, steps);
         const ThreadsInterleaved r = run_threads_interleaved(at40->second, steps, threads, turn);
