@@ -174,14 +174,17 @@ EndState run_dfcouple(const fs::path& data, long steps) {
     return r;
 }
 
-/// The sizes side by side in one process, in turns of `turn` steps each, so that all of
+/// Scenes side by side in one process, in turns of `turn` steps each, so that all of
 /// them see the same spells of a shared machine (whose speed drifts by tens of percent
-/// over minutes): the loop time of each, for the flat-cost figure.
+/// over minutes): the loop and setup time of each, for the flat-cost figure (one scene
+/// per size) and the thread speed-up (one file twice, `threads` set before each scene's
+/// turn with OpenMP; empty: the threads as they are).
 struct Interleaved {
     double loop_s = 0, setup_s = 0;
     long builds = 0;
 };
-std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, long steps, long turn) {
+std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, long steps, long turn,
+                                         [[maybe_unused]] const std::vector<int>& threads = {}) {
     std::vector<Interleaved> out(files.size());
     std::vector<std::unique_ptr<Dense>> scenes;
     for (std::size_t k = 0; k < files.size(); ++k) {
@@ -189,48 +192,31 @@ std::vector<Interleaved> run_interleaved(const std::vector<fs::path>& files, lon
         scenes.push_back(make_scene(files[k]));
         out[k].setup_s = t.seconds();
     }
+#ifdef _OPENMP
+    const int before = omp_get_max_threads();
+#endif
     for (long s0 = 0; s0 < steps; s0 += turn)
         for (std::size_t k = 0; k < scenes.size(); ++k) {
+#ifdef _OPENMP
+            if (!threads.empty()) omp_set_num_threads(threads.at(k));
+#endif
             bench::Timer t;
             for (long s = s0; s < std::min(steps, s0 + turn); ++s) loop_step(*scenes[k], s);
             out[k].loop_s += t.seconds();
         }
+#ifdef _OPENMP
+    omp_set_num_threads(before);
+#endif
     for (std::size_t k = 0; k < scenes.size(); ++k) out[k].builds = static_cast<long>(scenes[k]->neighbour_builds());
     return out;
 }
 
+#ifdef _OPENMP
 /// The CPUs this process may run on (its affinity mask, as taskset sets it), 0 when unknown.
 int usable_cpus() {
     cpu_set_t set;
     CPU_ZERO(&set);
     return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 0;
-}
-
-#ifdef _OPENMP
-/// One scene stepped with 1 thread and its twin with `threads`, in turns of `turn` steps
-/// (the thread count set before each turn): loop and setup times of both.
-struct ThreadsInterleaved {
-    double loop1_s = 0, loopn_s = 0, setup_s = 0;  ///< setup_s: of each scene
-};
-ThreadsInterleaved run_threads_interleaved(const fs::path& file, long steps, int threads, long turn) {
-    const int before = omp_get_max_threads();
-    ThreadsInterleaved r;
-    bench::Timer setup;
-    const std::unique_ptr<Dense> one = make_scene(file), many = make_scene(file);
-    r.setup_s = setup.seconds() / 2;
-    for (long s0 = 0; s0 < steps; s0 += turn) {
-        const long s1 = std::min(steps, s0 + turn);
-        omp_set_num_threads(1);
-        bench::Timer a;
-        for (long s = s0; s < s1; ++s) loop_step(*one, s);
-        r.loop1_s += a.seconds();
-        omp_set_num_threads(threads);
-        bench::Timer b;
-        for (long s = s0; s < s1; ++s) loop_step(*many, s);
-        r.loopn_s += b.seconds();
-    }
-    omp_set_num_threads(before);
-    return r;
 }
 #endif
 
@@ -458,8 +444,8 @@ int main() try {
         constexpr long turn = 100;
         bench::note("bench_dem_dense: N = 40000, 1 and {} threads interleaved in turns of {} steps, {} steps each ...\n",
                     threads, turn, steps);
-        const ThreadsInterleaved r = run_threads_interleaved(at40->second, steps, threads, turn);
-        const double t1 = r.loop1_s, tn = r.loopn_s;
+        const std::vector<Interleaved> r = run_interleaved({at40->second, at40->second}, steps, turn, {1, threads});
+        const double t1 = r[0].loop_s, tn = r[1].loop_s;
         for (const auto& [th, t] : {std::pair{1, t1}, std::pair{threads, tn}}) {
             const bench::Record rec{.bench = bench_name,
                                     .code = "dfcouple",
@@ -469,7 +455,7 @@ int main() try {
                                     .steps = steps,
                                     .threads = th,
                                     .loop_s = t,
-                                    .wall_s = t + r.setup_s};
+                                    .wall_s = t + r[0].setup_s};
             bench::record(rec)
                 .add("ns_per_particle_step", 1e9 / rec.rate())
                 .add("turn_steps", turn)

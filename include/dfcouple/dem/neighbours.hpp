@@ -189,17 +189,9 @@ private:
                 }
             }
             if (found == 0) continue;
-            // i's few partners sorted: insertion sort (a handful per pebble)
+            // i's few partners in ascending order (a handful: std::sort's insertion sort)
             index_t* js = partners_.data();
-            for (std::size_t q = 1; q < found; ++q) {
-                const index_t key = js[q];
-                std::size_t s = q;
-                while (s > 0 && js[s - 1] > key) {
-                    js[s] = js[s - 1];
-                    --s;
-                }
-                js[s] = key;
-            }
+            std::sort(js, js + found);
             emit(self, static_cast<const index_t*>(js), found);
         }
     }
