@@ -1,0 +1,373 @@
+#pragma once
+// dem::ForcePass: the pebble-pair pass of a dem::Domain. Owns the threads' band
+// buffers; reads the particles and the law, writes the bodies' force, torque and
+// stiffness sums (through ForceSink), the contacts' state and flags in the contact
+// list, and the energy books. The bonds (bond_list.hpp) and the walls (wall_pass.hpp)
+// have passes of their own.
+//
+// Two paths with one physics: a fast one while every body is a single disc at its
+// centre (the arms lie along the normal, the frame comes straight from the bodies), and
+// the general one over pebbles of any bodies (clumps). Both act through
+// ForceSink::contact_moments; tests/[dem][paths] checks them against each other.
+//
+// Threads (OpenMP, when built with it): the contact list is cut into one fixed chunk per
+// thread where the first body changes; each thread sums into the bodies it owns and into
+// a band buffer for the few beyond, and the bands are added in thread order. A run is
+// thus deterministic for a given thread count; different thread counts differ by the
+// rounding of the sums.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/contact_list.hpp"
+#include "dfcouple/dem/contact_timing.hpp"
+#include "dfcouple/dem/energy_accounts.hpp"
+#include "dfcouple/dem/force_sink.hpp"
+#include "dfcouple/dem/law_traits.hpp"
+#include "dfcouple/dem/particles.hpp"
+#include "dfcouple/dem/timestep.hpp"
+
+namespace dfcouple::dem {
+
+/// What one force pass is run with.
+template <class Law>
+struct PassSetup {
+    const typename Law::params* law;       ///< pebble-pebble contacts
+    const typename Law::params* wall_law;  ///< pebble-wall contacts
+    Vec2 gravity;
+    BodyStiffness* stiff;  ///< the bodies' stiffness sums to refresh, or nullptr
+    bool timing;           ///< the contact-timing correction (contact_timing.hpp)
+    bool books;            ///< the energy books
+};
+
+/// Fewer pairs or bodies than this run serially: a parallel region costs more.
+inline constexpr std::size_t parallel_min = 2048;
+
+template <class Law>
+class ForcePass {
+public:
+    using law_params = typename Law::params;
+    using law_state = typename Law::state;
+    using Pair = PairContact<Law>;
+
+    /// The bodies' sums reset (gravity, no torque, no stiffness), then every candidate
+    /// pebble pair that is not bonded.
+    void pairs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
+#ifdef _OPENMP
+        const int nt = omp_get_max_threads();
+        if (nt > 1 && C.pairs.size() >= parallel_min && !omp_in_parallel()) {
+            parallel(nt, P, C, s, E);
+            return;
+        }
+#endif
+        const std::size_t nb = P.bodies.size();
+        for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
+        range<false>(P, C, s, 0, C.pairs.size(), ForceSink{P.bodies.force.data(), P.bodies.torque.data(), s.stiff}, E);
+    }
+
+    [[nodiscard]] std::size_t memory_bytes() const noexcept {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_);
+        return n;
+    }
+
+private:
+    /// A body's sums before a pass: gravity, no torque, no stiffness.
+    static void reset_sums(Particles& P, const PassSetup<Law>& s, std::size_t b) noexcept {
+        P.bodies.force[b] = P.bodies.mass[b] * s.gravity;
+        P.bodies.torque[b] = 0;
+        if (s.stiff) s.stiff[b] = {};
+    }
+
+#ifdef _OPENMP
+    /// The pair list in one chunk per thread, cut where the first body changes: chunk u
+    /// owns the bodies from its first pair's first body to the next chunk's, and sums into
+    /// them directly; the few bodies it reaches beyond (at most pair_span() on) go to its
+    /// band buffer, added in thread order after all chunks are done.
+    void parallel(int nt, Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
+        const std::size_t nb = P.bodies.size(), nc = C.pairs.size();
+        const bool stiff = s.stiff != nullptr;
+        const std::size_t span = std::min(C.pair_span(P) + 1, nb);
+        const auto extra = static_cast<std::size_t>(nt - 1);
+        if (thread_force_.size() != extra * span) {
+            thread_force_.resize(extra * span);
+            thread_torque_.resize(extra * span);
+        }
+        if (stiff && thread_stiff_.size() != extra * span) thread_stiff_.resize(extra * span);
+        thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
+        const Pair* pp = C.pairs.data();
+        int team = 1;
+#pragma omp parallel num_threads(nt)
+        {
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            const auto m = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single nowait
+            team = static_cast<int>(m);
+            const auto start = [&](std::size_t u) -> std::size_t {
+                std::size_t c = nc * u / m;
+                while (c > 0 && c < nc && P.pbody(pp[c].i) == P.pbody(pp[c - 1].i)) ++c;
+                return c;
+            };
+            const auto first_body = [&](std::size_t u) -> std::size_t {
+                if (u == 0) return 0;
+                const std::size_t c = start(u);
+                return c < nc ? P.pbody(pp[c].i) : nb;
+            };
+            const auto band_length = [&](std::size_t u) { return std::min(span, nb - first_body(u + 1)); };
+            ForceSink K{P.bodies.force.data(), P.bodies.torque.data(), s.stiff};
+            if (t + 1 < m) {
+                K.band = first_body(t + 1);
+                K.BF = thread_force_.data() + t * span;
+                K.BT = thread_torque_.data() + t * span;
+                const std::size_t len = band_length(t);
+                std::fill(K.BF, K.BF + len, Vec2::Zero());
+                std::fill(K.BT, K.BT + len, real(0));
+                if (stiff) {
+                    K.BS = thread_stiff_.data() + t * span;
+                    std::fill(K.BS, K.BS + len, BodyStiffness{});
+                }
+            }
+#pragma omp for schedule(static)
+            for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
+            range<true>(P, C, s, start(t), start(t + 1), K, thread_energy_[t]);
+#pragma omp barrier
+#pragma omp single
+            for (std::size_t u = 0; u + 1 < m; ++u) {
+                const std::size_t b0 = first_body(u + 1), len = band_length(u);
+                for (std::size_t k = 0; k < len; ++k) {
+                    P.bodies.force[b0 + k] += thread_force_[u * span + k];
+                    P.bodies.torque[b0 + k] += thread_torque_[u * span + k];
+                    if (stiff) s.stiff[b0 + k].merge(thread_stiff_[u * span + k]);
+                }
+            }
+        }
+        for (int t = 0; t < team; ++t) {
+            const EnergyAccounts& e = thread_energy_[static_cast<std::size_t>(t)];
+            E.friction += e.friction;
+            E.dashpot += e.dashpot;
+        }
+    }
+#endif
+
+    /// Contacts [c0, c1) into the sink (Banded: it has a band).
+    template <bool Banded>
+    static void range(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+                      const ForceSink& K, EnergyAccounts& E) noexcept {
+        if (P.discs) {
+            const bool extras = s.timing || s.books;
+            if (K.S)
+                extras ? discs<true, true, Banded>(P, C, s, c0, c1, K, E) : discs<true, false, Banded>(P, C, s, c0, c1, K, E);
+            else
+                extras ? discs<false, true, Banded>(P, C, s, c0, c1, K, E) : discs<false, false, Banded>(P, C, s, c0, c1, K, E);
+        } else {
+            pebbles(P, C, s, c0, c1, K, E);
+        }
+    }
+
+    /// Release correction of a pebble pair found apart at centre distance dist.
+    static void release(const Particles& P, const law_params& law, Pair& c, const Vec2& d, real dist,
+                        const ForceSink& K) noexcept {
+        const Vec2 n = d / dist;
+        const real gap = dist - P.pr(c.i) - P.pr(c.j);
+        Vec2 ai, aj;
+        const ContactKinematics k = P.pair_kinematics(c.i, c.j, n, -gap, ai, aj);
+        const real f = release_fraction(gap, k.velocity.dot(n), P.last_dt);
+        if (f == 0) return;
+        const Vec2 j = f * jump_force<Law>(law, c.s, k);
+        K.contact(P.pbody(c.i), ai, P.pbody(c.j), aj, j);
+    }
+
+    /// An open pair that touched at the last pass: the timing correction of its release,
+    /// then an all-zero record.
+    static void open(const Particles& P, const PassSetup<Law>& s, Pair& c, std::uint8_t& flags, const Vec2& d, real d2,
+                     const ForceSink& K) noexcept {
+        if (d2 > 0 && s.timing) release(P, *s.law, c, d, std::sqrt(d2), K);
+        c.s = law_state{};
+        flags = 0;
+        set_shear_force<Law>(c, 0);
+    }
+
+    /// Contacts [c0, c1) when every body is one disc at its centre with the body's index
+    /// (Particles::discs): positions and radii are the bodies', the arms lie along the
+    /// normal. Blocks of candidates are first sifted for touching pairs without a branch
+    /// on the (unpredictable) outcome; the touching ones are then evaluated, their data
+    /// still in cache. Stiff: the stiffness sums too; Extras: the contact-timing
+    /// correction and the energy books, when either is on; Banded: the second body of a
+    /// pair may lie in the sink's band (a thread's chunk; the first never does).
+    template <bool Stiff, bool Extras, bool Banded>
+    static void discs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+                      const ForceSink& sink, EnergyAccounts& E) noexcept {
+        // a copy of the sink that never escapes (open() gets `sink`): the flag stores
+        // (bytes, which may alias anything) cannot then make the compiler reload its pointers
+        const ForceSink out = sink;
+        [[maybe_unused]] BodyStiffness* S = out.S;
+        // the arrays as local pointers: the force stores cannot then make the compiler
+        // reload the vectors' data pointers
+        const Vec2* X = P.bodies.x.data();
+        const real* R = P.bodies.radius.data();
+        const Vec2* V = P.bodies.v.data();
+        const real* W = P.bodies.omega.data();
+        const Kick* K = P.kick.data();
+        const real* M = P.bodies.mass.data();
+        const Displacements D = P.displacements();
+        Pair* PC = C.pairs.data();
+        std::uint8_t* FL = C.flags.data();
+        const law_params law = *s.law;
+        const real dt = P.last_dt;
+        const bool timing = s.timing, books = s.books;
+        constexpr std::size_t block = 128;
+        std::uint8_t hit[block];
+        for (std::size_t q0 = c0; q0 < c1; q0 += block) {
+            const std::size_t q1 = std::min(c1, q0 + block);
+            std::size_t nh = 0;
+            for (std::size_t q = q0; q < q1; ++q) {
+                const Pair& c = PC[q];
+                const Vec2 d = X[c.j] - X[c.i];
+                const real reach = R[c.i] + R[c.j];
+                const real d2 = d.squaredNorm();
+                const std::uint8_t flags = FL[q];
+                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(d2 > 0) & unsigned(!(flags & bonded_bit));
+                hit[nh] = static_cast<std::uint8_t>(q - q0);
+                nh += touch;
+                // touching at the last pass, not now: one comparison, no branch on `touch`
+                if (unsigned(flags & touching_bit) > touch) [[unlikely]]
+                    open(P, s, PC[q], FL[q], d, d2, sink);
+            }
+            for (std::size_t h = 0; h < nh; ++h) {
+                const std::size_t q = q0 + hit[h];
+                Pair& c = PC[q];
+                const index_t bi = c.i, bj = c.j;
+                const Vec2 d = X[bj] - X[bi];
+                const real ri = R[bi], rj = R[bj];
+                const real reach = ri + rj;
+                const real dist = std::sqrt(d.squaredNorm());
+                const Vec2 n = d / dist;
+                const real overlap = reach - dist;
+                // arms si n and -sj n: the spins add along t = perp(n) only
+                const real si = ri - 0.5 * overlap, sj = rj - 0.5 * overlap;
+                const Vec2 t(-n.y(), n.x());
+                ContactKinematics k;
+                k.overlap = overlap;
+                k.normal = n;
+                // after one step since the pass, the displacement is dt x the velocities,
+                // which the pass velocities (v + kick) start from: read them once
+                const Vec2 dV = V[bj] - V[bi];
+                const Vec2 du = D.velocities ? dV : Vec2(D.du[bj] - D.du[bi]);
+                const real wi = W[bi], wj = W[bj];
+                const real dthi = D.velocities ? wi : D.dth[bi], dthj = D.velocities ? wj : D.dth[bj];
+                const Vec2 dv = dV + (K[bj].v() - K[bi].v());
+                k.velocity = dv - ((wj + K[bj].w) * sj + (wi + K[bi].w) * si) * t;
+                k.displacement = D.scale * (du - (dthj * sj + dthi * si) * t);
+                const real mi = M[bi], mj = M[bj];
+                k.mass = mi * mj / (mi + mj);
+                k.radius = ri * rj / reach;
+                k.dt = dt;
+                const real shear_old = shear_of<Law>(c.s);
+                ContactForce cf;
+                if constexpr (frame_law<Law>) {
+                    // the frame straight from the bodies: the spins' parts lie along t alone,
+                    // so a law that reads V . n and du . t needs neither the spins' rates
+                    // nor the full vectors (k's vectors are then left unused, and not computed)
+                    ContactFrame fr;
+                    fr.overlap = overlap;
+                    fr.normal = n;
+                    fr.normal_velocity = dv.dot(n);
+                    fr.shear_velocity = dv.dot(t) - ((wj + K[bj].w) * sj + (wi + K[bi].w) * si);
+                    fr.normal_displacement = D.scale * du.dot(n);
+                    fr.shear_displacement = D.scale * (du.dot(t) - (dthj * sj + dthi * si));
+                    fr.mass = k.mass;
+                    fr.radius = k.radius;
+                    fr.dt = dt;
+                    cf = Law::force_in_frame(law, c.s, fr);
+                } else {
+                    cf = Law::force(law, c.s, k);
+                }
+                Vec2 f = cf.force;
+                if constexpr (Extras) {
+                    if (books) book_contact<Law>(E, law, shear_old, k, cf);
+                    if (timing && !(FL[q] & touching_bit)) {
+                        const real frac = onset_fraction(overlap, k, dt);
+                        if (frac != 0) f += frac * jump_force<Law>(law, law_state{}, k);
+                    }
+                } else {
+                    (void)shear_old;
+                }
+                // arms si n and -sj n: both moments from one cross(n, f) (ForceSink::contact_on_normal)
+                const real cn = n.x() * f.y() - n.y() * f.x();
+                out.contact_on_normal<Banded>(bi, si, bj, sj, cn, f);
+                if constexpr (Stiff) {
+                    const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
+                    S[bi].add(kn, ks, n, si * n, 2);
+                    (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -sj * n, 2);
+                }
+                FL[q] = touching_bit;
+                set_shear_force<Law>(c, cf.shear);
+            }
+        }
+    }
+
+    /// Contacts [c0, c1) between pebbles of any bodies (clumps); stiffness sums when
+    /// out.S is not null.
+    static void pebbles(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+                        const ForceSink& sink, EnergyAccounts& E) noexcept {
+        const ForceSink out = sink;  // by value, as in discs()
+        // a clump exists (else the disc pass runs), so the pebble arrays do too
+        const Vec2* X = P.pebbles.x.data();
+        const real* R = P.pebbles.radius.data();
+        Pair* PC = C.pairs.data();
+        std::uint8_t* FL = C.flags.data();
+        const law_params law = *s.law;
+        const bool timing = s.timing, books = s.books;
+        for (std::size_t q = c0; q < c1; ++q) {
+            Pair& c = PC[q];
+            const std::uint8_t flags = FL[q];
+            if (flags & bonded_bit) continue;
+            const Vec2 d = X[c.j] - X[c.i];
+            const real reach = R[c.i] + R[c.j];
+            const real d2 = d.squaredNorm();
+            if (d2 >= reach * reach || d2 <= 0) {
+                if (flags & touching_bit) open(P, s, c, FL[q], d, d2, sink);
+                continue;
+            }
+            const real dist = std::sqrt(d2);
+            const Vec2 n = d / dist;
+            const real overlap = reach - dist;
+            const index_t bi = P.pebbles.body[c.i], bj = P.pebbles.body[c.j];
+            Vec2 ai, aj;
+            const ContactKinematics k = P.pair_kinematics(c.i, c.j, n, overlap, ai, aj);
+            const real shear_old = shear_of<Law>(c.s);
+            const ContactForce cf = Law::force(law, c.s, k);
+            if (books) book_contact<Law>(E, law, shear_old, k, cf);
+            Vec2 f = cf.force;
+            if (!(flags & touching_bit) && timing) {
+                const real frac = onset_fraction(overlap, k, P.last_dt);
+                if (frac != 0) f += frac * jump_force<Law>(law, law_state{}, k);
+            }
+            out.contact(bi, ai, bj, aj, f);
+            if (out.S) {
+                const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
+                out.s(bi).add(kn, ks, n, ai, 2);
+                out.s(bj).add(kn, ks, n, aj, 2);
+            }
+            FL[q] = touching_bit;
+            set_shear_force<Law>(c, cf.shear);
+        }
+    }
+
+    std::vector<Vec2> thread_force_;    ///< the band buffers of threads 0 .. n-2 (scratch)
+    std::vector<real> thread_torque_;
+    std::vector<BodyStiffness> thread_stiff_;  ///< their stiffness sums, on a stiffness-refreshing pass
+    std::vector<EnergyAccounts> thread_energy_;
+};
+
+}  // namespace dfcouple::dem

@@ -1,0 +1,94 @@
+#pragma once
+// The stable-step estimate of a dem::Domain over its bodies (the rule is timestep.hpp's):
+// max_b omega_b^2 from the stiffness sums of the last refreshing pass. Free functions
+// over the particles and the sums; they touch nothing.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/force_pass.hpp"
+#include "dfcouple/dem/particles.hpp"
+#include "dfcouple/dem/timestep.hpp"
+
+namespace dfcouple::dem {
+
+/// omega_b^2 of body b (timestep.hpp): from its stiffness sums, or for a body without
+/// contacts one body contact of the stiffest law along the worst direction.
+template <class Law>
+[[nodiscard]] real body_omega2(const Particles& P, const std::vector<BodyStiffness>& stiff,
+                               const typename Law::params& law, const typename Law::params& wall_law,
+                               std::size_t b) noexcept {
+    const Vec2 inv = P.inverse[b];
+    if (stiff[b].any()) return stiff[b].omega2(inv.x(), inv.y());
+    ContactKinematics k0;
+    k0.radius = P.bodies.radius[b];
+    k0.mass = P.bodies.mass[b];
+    const real k = std::max({Law::normal_stiffness(law, k0), shear_stiffness_of<Law>(law, k0),
+                             Law::normal_stiffness(wall_law, k0), shear_stiffness_of<Law>(wall_law, k0)});
+    const real rb = P.bodies.radius[b];
+    return 2 * k * (inv.x() + rb * rb * inv.y());
+}
+
+/// max_b omega_b^2; its body (the lowest of equal ones) in *which when not null.
+template <class Law>
+[[nodiscard]] real max_omega2(const Particles& P, const std::vector<BodyStiffness>& stiff,
+                              const typename Law::params& law, const typename Law::params& wall_law,
+                              std::size_t* which) {
+    const std::size_t nb = P.bodies.size();
+    // the largest omega^2 of bodies [b0, b1) and its first body, into (w2, wb)
+    const auto sweep = [&](std::size_t b0, std::size_t b1, real& w2, std::size_t& wb) {
+        for (std::size_t b = b0; b < b1; ++b) {
+            const real o2 = body_omega2<Law>(P, stiff, law, wall_law, b);
+            if (o2 > w2) {
+                w2 = o2;
+                wb = b;
+            }
+        }
+    };
+    real w2 = 0;
+    std::size_t wb = 0;
+#ifdef _OPENMP
+    const int nt = omp_get_max_threads();
+    if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
+        // chunks in body order, then the threads' maxima in order: the serial result
+        std::vector<real> tw(static_cast<std::size_t>(nt), 0);
+        std::vector<std::size_t> tb(static_cast<std::size_t>(nt), 0);
+#pragma omp parallel num_threads(nt)
+        {
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            const auto m = static_cast<std::size_t>(omp_get_num_threads());
+            sweep(nb * t / m, nb * (t + 1) / m, tw[t], tb[t]);
+        }
+        for (std::size_t t = 0; t < tw.size(); ++t)
+            if (tw[t] > w2) {
+                w2 = tw[t];
+                wb = tb[t];
+            }
+    } else
+#endif
+    {
+        sweep(0, nb, w2, wb);
+    }
+    if (which) *which = wb;
+    return w2;
+}
+
+/// The stable-step estimate (s): the damping factor of the softer-damped law times
+/// 2 / max omega_b; +inf without bodies.
+template <class Law>
+[[nodiscard]] real critical_step(const Particles& P, const std::vector<BodyStiffness>& stiff,
+                                 const typename Law::params& law, const typename Law::params& wall_law) {
+    const real w2 = max_omega2<Law>(P, stiff, law, wall_law, nullptr);
+    const real f = std::min(damping_step_factor<Law>(law), damping_step_factor<Law>(wall_law));
+    return w2 > 0 ? f * 2 / std::sqrt(w2) : std::numeric_limits<real>::infinity();
+}
+
+}  // namespace dfcouple::dem
