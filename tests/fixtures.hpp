@@ -1,4 +1,5 @@
-// Measurements shared by several test files (tests/test_fdm*.cpp, tests/test_dem*.cpp).
+// Helpers shared by several test files (tests/test_*.cpp): relative errors, the folder
+// for files a test writes, small DEM scenes and the measurements several tests make.
 // Every test file compiles into the one dfcouple_tests executable, so everything here
 // is a template or inline (one definition however many files include it). The name
 // does not match tests/test_*.cpp: it is not a translation unit of its own.
@@ -7,10 +8,45 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
 
 #include "dfcouple/core/types.hpp"
 
 namespace dfcouple::test {
+
+// ---------------------------------------------------------------------------------
+// Numbers and files
+// ---------------------------------------------------------------------------------
+
+// |a / b - 1|: the relative error of a against the reference b.
+inline double rel(double a, double b) { return std::abs(a / b - 1); }
+
+// $DFCOUPLE_TEST_OUT/<sub> (ctest sets DFCOUPLE_TEST_OUT to <build>/tests/out), created
+// if needed; under the system's temporary folder when the variable is unset or empty.
+inline std::filesystem::path out_dir(const std::string& sub) {
+    const char* env = std::getenv("DFCOUPLE_TEST_OUT");
+    const std::filesystem::path base = env != nullptr && *env != '\0'
+                                           ? std::filesystem::path(env)
+                                           : std::filesystem::temp_directory_path() / "dfcouple_test_out";
+    const std::filesystem::path dir = base / sub;
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+// ---------------------------------------------------------------------------------
+// DEM: a walled box
+// ---------------------------------------------------------------------------------
+
+// A box [0, w] x [0, h] of four walls (bottom 0, right 1, top 2, left 3).
+template <class D>
+void add_box(D& d, double w, double h) {
+    d.add_wall(Vec2(0, 0), Vec2(w, 0));
+    d.add_wall(Vec2(w, 0), Vec2(w, h));
+    d.add_wall(Vec2(w, h), Vec2(0, h));
+    d.add_wall(Vec2(0, h), Vec2(0, 0));
+}
 
 // ---------------------------------------------------------------------------------
 // FDM: Lame's thick cylinder (../shared/reference/continuum.md)

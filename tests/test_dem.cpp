@@ -39,7 +39,7 @@ constexpr double g = 9.81;
 
 double disc_mass(double r = R) { return rho * pi * r * r; }
 double zeta_of(double e) { return -std::log(e) / std::sqrt(pi * pi + std::log(e) * std::log(e)); }
-double rel(double a, double b) { return std::abs(a / b - 1); }
+using test::rel;
 
 struct Impact {
     double e, duration;

@@ -38,16 +38,9 @@ using dem::LocalDamping;
 namespace {
 
 constexpr double pi = std::numbers::pi;
-double rel(double a, double b) { return std::abs(a / b - 1); }
-
-/// A box [0, w] x [0, h] of four walls (bottom 0, right 1, top 2, left 3).
-template <class D>
-void add_box(D& d, double w, double h) {
-    d.add_wall(Vec2(0, 0), Vec2(w, 0));
-    d.add_wall(Vec2(w, 0), Vec2(w, h));
-    d.add_wall(Vec2(w, h), Vec2(0, h));
-    d.add_wall(Vec2(0, h), Vec2(0, 0));
-}
+using test::add_box;
+using test::out_dir;
+using test::rel;
 
 /// A jittered square lattice of nx x ny discs of radii in [0.8, 1] r0 in the box
 /// [0, nx 2 r0] x [0, ny 2 r0 + headroom], deterministic for the seed.
@@ -61,14 +54,6 @@ void add_lattice(D& d, int nx, int ny, double r0, double rho, unsigned seed) {
             const double jx = (r0 - r) * (2 * u(gen) - 1), jy = (r0 - r) * (2 * u(gen) - 1);
             d.add_disc(Vec2((2 * i + 1) * r0 + jx, (2 * j + 1) * r0 + jy), r, rho);
         }
-}
-
-[[maybe_unused]] std::filesystem::path out_dir(const char* sub) {
-    const char* env = std::getenv("DFCOUPLE_TEST_OUT");
-    std::filesystem::path p = env ? std::filesystem::path(env) : std::filesystem::temp_directory_path() / "dfcouple_tests";
-    p /= sub;
-    std::filesystem::create_directories(p);
-    return p;
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ static_assert(DiscreteDomain<Domain<BondedContact<>>>);
 namespace {
 
 constexpr double pi = std::numbers::pi;
-double rel(double a, double b) { return std::abs(a / b - 1); }
+using test::rel;
 
 ContactKinematics kin(double overlap, double radius, Vec2 dx = Vec2::Zero()) {
     ContactKinematics k;

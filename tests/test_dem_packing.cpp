@@ -14,6 +14,7 @@
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/lammps_data.hpp"
 #include "dfcouple/dem/viscous_hooke.hpp"
+#include "fixtures.hpp"
 
 using namespace dfcouple;
 using dem::Domain;
@@ -25,7 +26,7 @@ static_assert(DiscreteDomain<Domain<ViscousHooke>>);
 namespace {
 
 constexpr double pi = std::numbers::pi;
-double rel(double a, double b) { return std::abs(a / b - 1); }
+using test::rel;
 
 std::filesystem::path peers_data() {
     for (const char* p : {"/work/shared/peers/data", "../shared/peers/data", "../../shared/peers/data"})
@@ -33,9 +34,7 @@ std::filesystem::path peers_data() {
     return {};
 }
 
-std::filesystem::path scratch(const std::string& name) {
-    return std::filesystem::temp_directory_path() / ("dfcouple_test_" + name);
-}
+std::filesystem::path scratch(const std::string& name) { return test::out_dir("dem_packing") / name; }
 
 void write_text(const std::filesystem::path& p, const std::string& s) {
     std::ofstream(p) << s;

@@ -641,9 +641,7 @@ TEST_CASE("fdm VTK output of zones and nodes", "[fdm][output]") {
     d.fix("bottom", Fix::xy);
     d.add_pressure("top", 1e3);
     for (int k = 0; k < 10; ++k) d.step(d.critical_dt());
-    const char* env = std::getenv("DFCOUPLE_TEST_OUT");
-    const std::filesystem::path dir = env ? env : std::filesystem::temp_directory_path().string();
-    const std::filesystem::path file = dir / "fdm_zones.vtu";
+    const std::filesystem::path file = test::out_dir("fdm") / "fdm_zones.vtu";
     fdm::zone_vtu(d).write(file);
     std::ifstream in(file);
     std::stringstream text;

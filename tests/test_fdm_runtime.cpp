@@ -34,11 +34,7 @@ namespace {
 constexpr fdm::Elastic::params clay{4.0e6, 0.4};
 constexpr real clay_rho = 1529.0;
 
-std::filesystem::path scratch(const std::string& name) {
-    const auto dir = std::filesystem::temp_directory_path() / "dfcouple_test_fdm_runtime";
-    std::filesystem::create_directories(dir);
-    return dir / name;
-}
+std::filesystem::path scratch(const std::string& name) { return test::out_dir("fdm_runtime") / name; }
 
 // The oedometric layer of tests/test_fdm.cpp, graded more strongly (the top zones 1/20
 // of the bottom ones): W x H, rollers on the sides, fixed base, pressure q on top.

@@ -21,6 +21,7 @@
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/vtk.hpp"
+#include "fixtures.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -34,15 +35,7 @@ using dfcouple::io::VtuWriter;
 
 namespace {
 
-/// $DFCOUPLE_TEST_OUT/<sub>, created if needed (a temp folder when the variable is unset).
-fs::path out_dir(const std::string& sub) {
-    const char* env = std::getenv("DFCOUPLE_TEST_OUT");
-    const fs::path base =
-        env != nullptr && *env != '\0' ? fs::path(env) : fs::temp_directory_path() / "dfcouple_test_out";
-    const fs::path dir = base / sub;
-    fs::create_directories(dir);
-    return dir;
-}
+using dfcouple::test::out_dir;
 
 /// A path whose folder does not exist.
 fs::path missing_folder_path(const std::string& file) {
