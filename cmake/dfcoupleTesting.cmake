@@ -15,6 +15,18 @@
 #
 #     dfcouple_add_catch(NAME couple.mapping FILTER "[mapping]" LABELS unit couple)
 #
+#   Every entry's name and filter are also recorded for the registration check.
+#
+# dfcouple_add_registration_check()
+#
+#   The ctest entry static.registration (label `static`): runs
+#   tests/check_registration.py, which lists every test case of dfcouple_tests
+#   and fails naming each one that no dfcouple_add_catch() filter selects. Call
+#   it after the last dfcouple_add_catch(). (A check rather than Catch2 2.13's
+#   catch_discover_tests: that makes one entry per test case and cannot turn tags
+#   into labels, so the labels CI's stages filter on, the fixtures and the
+#   environments would again be hand-written per filter.)
+#
 # dfcouple_add_compile_test(NAME <ctest name> SOURCE <file.cpp> [WILL_FAIL]
 #                           [REGEX "<pattern>"] [LABELS <extra label>...])
 #
@@ -74,6 +86,10 @@ function(dfcouple_add_catch)
   endif()
 
   add_test(NAME "${ARG_NAME}" COMMAND dfcouple_tests "${ARG_FILTER}" -w NoTests ${ARG_ARGS})
+  if(ARG_NAME MATCHES "[\t\n]" OR ARG_FILTER MATCHES "[\t\n]")
+    message(FATAL_ERROR "dfcouple_add_catch(${ARG_NAME}): NAME and FILTER may not hold a tab or a newline")
+  endif()
+  set_property(GLOBAL APPEND_STRING PROPERTY DFCOUPLE_CATCH_ENTRIES "${ARG_NAME}\t${ARG_FILTER}\n")
   set(_env "OMP_NUM_THREADS=1" "DFCOUPLE_TEST_OUT=${DFCOUPLE_TEST_OUT_DIR}" ${ARG_ENV})
   set_tests_properties("${ARG_NAME}" PROPERTIES
     LABELS "${ARG_LABELS}"
@@ -83,6 +99,20 @@ function(dfcouple_add_catch)
       set_tests_properties("${ARG_NAME}" PROPERTIES ${prop} "${ARG_${prop}}")
     endif()
   endforeach()
+endfunction()
+
+function(dfcouple_add_registration_check)
+  if(NOT TARGET dfcouple_tests)
+    message(FATAL_ERROR "dfcouple_add_registration_check(): target dfcouple_tests does not exist yet")
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  get_property(_entries GLOBAL PROPERTY DFCOUPLE_CATCH_ENTRIES)
+  set(_file "${CMAKE_CURRENT_BINARY_DIR}/catch_entries.tsv")
+  _dfcouple_write_if_changed("${_file}" "${_entries}")
+  add_test(NAME static.registration
+    COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tests/check_registration.py"
+            $<TARGET_FILE:dfcouple_tests> "${_file}")
+  set_tests_properties(static.registration PROPERTIES LABELS static)
 endfunction()
 
 function(dfcouple_add_compile_test)

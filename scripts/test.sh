@@ -3,8 +3,9 @@
 #   1. gcc    (build/test-gcc):   RelWithDebInfo, -Werror, the full ctest suite
 #   2. clang  (build/test-clang): clang++-14, -Werror, tests, examples, benches,
 #                                 ctest -LE "slow|package|static" (the
-#                                 standalone-header and compile-failure checks
-#                                 run once, in stage 1, to keep CI short)
+#                                 standalone-header, compile-failure and test
+#                                 registration checks run once, in stage 1, to
+#                                 keep CI short)
 #   3. asan   (build/test-asan):  g++ Debug -O1, ASan + UBSan,
 #                                 ctest -LE "slow|static" (compile-only checks
 #                                 gain nothing from sanitizers). Warnings are

@@ -1,8 +1,22 @@
-# dfcouple's test suite. Other engineers register their tests in couple.cmake
-# and io.cmake (included at the end) with the helpers of
-# cmake/dfcoupleTesting.cmake:
+# dfcouple's test suite: every tests/test_*.cpp compiles into the one executable
+# dfcouple_tests; ctest entries run parts of it, chosen by Catch tags.
+#
+# Registering a test. A new TEST_CASE takes the tags of its area ("[dem][walls]",
+# "[fdm][footing][grid]", ... and "[slow]" when it runs for minutes) and so runs
+# under the ctest entry whose filter selects those tags: the entries are
+# dfcouple_add_catch() lines in tests/<area>.cmake (included below), each a name,
+# a Catch test spec and ctest labels (dem, fdm, couple, io, package; slow, which
+# CI's clang and sanitizer stages leave out). A case with new tags needs a line
+# there. The ctest entry static.registration (tests/check_registration.py) lists
+# every test case with `dfcouple_tests --list-test-names-only` and fails naming
+# each one that no entry's filter selects, so an unregistered case cannot pass
+# unnoticed; an entry whose filter selects nothing fails too (-w NoTests).
+#
+# Helpers (cmake/dfcoupleTesting.cmake):
 #   dfcouple_add_catch(NAME <n> FILTER "<catch spec>" LABELS <l>... [ENV ...] [FIXTURES_* ...])
 #   dfcouple_add_compile_test(NAME <n> SOURCE static/<f>.cpp [WILL_FAIL REGEX "<pattern>"])
+# Helpers the test files share (measurements, scenes, the output folder) are in
+# tests/fixtures.hpp.
 find_package(Catch2 2.13 REQUIRED)
 include(dfcoupleTesting)
 include(dfcouplePackageTests)
@@ -37,7 +51,7 @@ dfcouple_add_compile_test(NAME static.version_ok SOURCE static/version_ok.cpp)
 dfcouple_add_compile_test(NAME static.version_fail SOURCE static/version_fail.cpp
   WILL_FAIL REGEX "dfcouple_expected_failure")
 
-# ---- the other engineers' registrations
+# ---- the areas' registrations
 include(${CMAKE_CURRENT_SOURCE_DIR}/couple.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dem.cmake OPTIONAL)
@@ -46,3 +60,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/dem_domain.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dem_packing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_footing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_runtime.cmake OPTIONAL)
+
+# ---- every test case runs under some entry above (call after the last dfcouple_add_catch)
+dfcouple_add_registration_check()
