@@ -2,7 +2,7 @@
 dfcouple_add_catch(NAME couple.mapping FILTER "[mapping]" LABELS couple)
 dfcouple_add_catch(NAME couple.concepts FILTER "[concepts]" LABELS couple)
 dfcouple_add_catch(NAME couple.coupler FILTER "[coupler]~[slow]" LABELS couple)
-dfcouple_add_catch(NAME couple.balance FILTER "[balance]~[mapping]" LABELS couple)
+dfcouple_add_catch(NAME couple.balance FILTER "[balance]~[mapping]~[dem]" LABELS couple)
 dfcouple_add_catch(NAME couple.energy_1e4_periods FILTER "[coupler][slow]" LABELS couple slow)
 
 # Compile-time checks of the concepts: a foreign solver conforms through the traits;

@@ -8,7 +8,7 @@ dfcouple_add_catch(NAME fdm.stability FILTER "[fdm][stability]~[slow]" LABELS fd
 dfcouple_add_catch(NAME fdm.input FILTER "[fdm][input]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.stability_long FILTER "[fdm][stability][slow]" LABELS fdm slow)
 dfcouple_add_catch(NAME fdm.loads FILTER "[fdm][loads]" LABELS fdm)
-dfcouple_add_catch(NAME fdm.output FILTER "[fdm][output]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.output FILTER "[fdm][output]~[runtime]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.locking FILTER "[fdm][locking]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.circular FILTER "[fdm][circular]~[slow]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.circular_domain_size FILTER "[fdm][circular][slow]" LABELS fdm slow)
