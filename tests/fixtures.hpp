@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <string>
 
 #include "dfcouple/core/types.hpp"
@@ -46,6 +47,20 @@ void add_box(D& d, double w, double h) {
     d.add_wall(Vec2(w, 0), Vec2(w, h));
     d.add_wall(Vec2(w, h), Vec2(0, h));
     d.add_wall(Vec2(0, h), Vec2(0, 0));
+}
+
+// A jittered square lattice of nx x ny discs of radii in [0.8, 1] r0 in the box
+// [0, nx 2 r0] x [0, ny 2 r0 + headroom], deterministic for the seed.
+template <class D>
+void add_lattice(D& d, int nx, int ny, double r0, double rho, unsigned seed) {
+    std::mt19937_64 gen(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const double r = r0 * (0.8 + 0.2 * u(gen));
+            const double jx = (r0 - r) * (2 * u(gen) - 1), jy = (r0 - r) * (2 * u(gen) - 1);
+            d.add_disc(Vec2((2 * i + 1) * r0 + jx, (2 * j + 1) * r0 + jy), r, rho);
+        }
 }
 
 // ---------------------------------------------------------------------------------

@@ -7,7 +7,7 @@
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/couple/interface.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/testing/disc_wall.hpp"
 #include "dfcouple/testing/spring_nodes.hpp"
 

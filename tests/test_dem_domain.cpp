@@ -1,7 +1,8 @@
 // dem::Domain's further capabilities (include/dfcouple/dem/): the contact visitor,
 // bonds that carry tension, the stress servo, energy accounts and diagnostics, VTK
 // output and save/restore, OpenMP thread counts, the neighbour search. Tags
-// [dem][visitor|bonds|servo|balance|diagnostics|output|state|threads|sort|paths|neighbours].
+// [dem][visitor|bonds|servo|diagnostics|output|state|threads|sort|paths|neighbours]; the
+// energy balances are in test_dem_energy.cpp.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -39,22 +40,9 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 using test::add_box;
+using test::add_lattice;
 using test::out_dir;
 using test::rel;
-
-/// A jittered square lattice of nx x ny discs of radii in [0.8, 1] r0 in the box
-/// [0, nx 2 r0] x [0, ny 2 r0 + headroom], deterministic for the seed.
-template <class D>
-void add_lattice(D& d, int nx, int ny, double r0, double rho, unsigned seed) {
-    std::mt19937_64 gen(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i) {
-            const double r = r0 * (0.8 + 0.2 * u(gen));
-            const double jx = (r0 - r) * (2 * u(gen) - 1), jy = (r0 - r) * (2 * u(gen) - 1);
-            d.add_disc(Vec2((2 * i + 1) * r0 + jx, (2 * j + 1) * r0 + jy), r, rho);
-        }
-}
 
 }  // namespace
 
@@ -358,46 +346,6 @@ TEST_CASE("a servo-controlled platen reaches its target stress and holds it", "[
                 target, reached, reached * dt, steps, hold, worst_hold, sigma.back(), d.wall(2).a.y(), servo.speed());
     CHECK(reached <= steps - hold);
     CHECK(worst_hold < 0.01);
-}
-
-TEST_CASE("energy balance of a damped frictional run with a moving wall", "[dem][balance]") {
-    DomainOptions o;
-    o.gravity = Vec2(0, -9.81);
-    DampedDomain d(packing_law, o, {0.3});
-    add_lattice(d, 8, 8, R0, RHO, 3);
-    const double w = 8 * 2 * R0, h = 8 * 2 * R0 + 2 * R0;
-    add_box(d, w, h);
-    d.compute_forces();
-    const double dt = 0.2 * d.critical_dt();
-    auto total = [&] {
-        const auto& e = d.energy_accounts();
-        return d.kinetic_energy_at_pass(dt) + d.strain_energy() + d.gravity_potential_energy() + e.dissipated() -
-               e.wall_work;
-    };
-    const double e0 = total();
-    double worst = 0;
-    const double vw = -0.02;  // the right wall moves in
-    double xr = w;
-    for (int k = 0; k < 8000; ++k) {
-        if (k > 0) {
-            d.compute_forces();
-            worst = std::max(worst, std::abs(total() - e0));
-        }
-        xr += vw * dt;
-        d.set_wall(1, {Vec2(xr, 0), Vec2(xr, h), Vec2(vw, 0), Vec2(vw, 0)});
-        d.integrate(dt);
-    }
-    const auto& e = d.energy_accounts();
-    const double scale = e.dissipated() + std::abs(e.wall_work);
-    std::printf("[dem][balance] after %zu steps: friction %.5e J, dashpot %.5e J, local damping %.5e J, wall work "
-                "%.5e J, kinetic %.3e J, strain %.5e J; worst |E - E0| = %.3e J = %.2e of (dissipated + |wall work|)\n",
-                d.step_count(), e.friction, e.dashpot, e.local_damping, e.wall_work, d.kinetic_energy(),
-                d.strain_energy(), worst, worst / scale);
-    CHECK(e.friction > 0);
-    CHECK(e.dashpot > 0);
-    CHECK(e.local_damping > 0);
-    CHECK(e.wall_work > 0);
-    CHECK(worst / scale < 2e-3);
 }
 
 // ------------------------------------------------------------------------------------

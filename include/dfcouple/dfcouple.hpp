@@ -9,7 +9,7 @@
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/couple/coupler.hpp"
 #include "dfcouple/couple/interface.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/couple/shape.hpp"
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"

@@ -26,9 +26,10 @@
 #include <concepts>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/dem/timestep.hpp"
 
 namespace dfcouple::dem {
@@ -80,6 +81,11 @@ struct BondedContact {
     }
     [[nodiscard]] static real shear_stiffness(const params& p, const ContactKinematics& k) noexcept {
         return p.bond_shear_stiffness > 0 ? p.bond_shear_stiffness : shear_stiffness_of<Base>(p.base, k);
+    }
+
+    /// The base's dashpot work in compression (a bond in tension has no dashpot).
+    [[nodiscard]] static real dissipation(const params& p, const ContactKinematics& k, const ContactForce& f) noexcept {
+        return k.overlap > 0 ? hooks::dissipation<Base>(p.base, k, f) : real(0);
     }
 
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {

@@ -54,7 +54,7 @@
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/geometry.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/dem/bodies.hpp"
 #include "dfcouple/dem/bond_list.hpp"
 #include "dfcouple/dem/clump.hpp"

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/geometry.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/law_traits.hpp"
@@ -23,7 +24,8 @@ struct EnergyAccounts {
     [[nodiscard]] real dissipated() const noexcept { return friction + dashpot + local_damping + bond_breakage; }
 };
 
-/// Friction (slip) and dashpot dissipation of one law evaluation into `energy`;
+/// Friction (slip) and dashpot dissipation of one law evaluation into `energy`; the
+/// dashpot's is the law's own dissipation() (core/contact_hooks.hpp);
 /// shear_old is the state's shear force before it.
 template <class Law>
 void book_contact(EnergyAccounts& energy, const typename Law::params& p, real shear_old, const ContactKinematics& k,
@@ -42,12 +44,8 @@ void book_contact(EnergyAccounts& energy, const typename Law::params& p, real sh
     } else {
         (void)shear_old;
     }
-    if constexpr (has_damping_param<Law>) {
-        if (p.damping > 0) {
-            const real vn = k.velocity.dot(k.normal);
-            energy.dashpot += 2 * p.damping * std::sqrt(Law::normal_stiffness(p, k) * k.mass) * vn * vn * k.dt;
-        }
-    }
+    // the law's rate terms (its dashpot), as the law itself reports them
+    energy.dashpot += hooks::dissipation<Law>(p, k, cf);
 }
 
 }  // namespace dfcouple::dem

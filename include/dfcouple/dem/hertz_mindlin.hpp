@@ -27,6 +27,7 @@
 #include <cmath>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 
@@ -88,6 +89,12 @@ struct HertzMindlin {
         const real fn = (4.0 / 3.0) * es * a * k.overlap;  // (4/3) E* sqrt(R*) delta^{3/2}
         // tangent normal stiffness 2 E* a for the dashpot, shear stiffness k_t = 8 G* a
         return spring_contact_force(fn, 2 * es * a, 8 * effective_shear_modulus(p) * a, p.mu, p.damping, s.shear, k);
+    }
+
+    /// The dashpot's work over the step, c (V.n)^2 dt with c = 2 zeta sqrt(k_n m_eff)
+    /// (contact_hooks.hpp).
+    [[nodiscard]] static real dissipation(const params& p, const ContactKinematics& k, const ContactForce& /*f*/) noexcept {
+        return hooks::ratio_dashpot_work(p.damping, normal_stiffness(p, k), k);
     }
 
     /// Elastic energy (J): (8/15) E* sqrt(R*) delta^{5/2} + F_s^2/(2 k_t). It needs R*, so it

@@ -1,37 +1,23 @@
 #pragma once
-// What the DEM's passes detect of a contact law beyond the ContactModel concept:
-// whether it evaluates from the contact frame, keeps its shear force in its state,
-// has a dashpot ratio or an energy. Owns these traits and the shear-force slot of a
-// contact record; touches nothing else.
+// The DEM's contact records and a law's optional hooks (core/contact_hooks.hpp): the
+// shear-force slot a record holds for a law that keeps no shear force in its state, and
+// the hooks under the names the passes use. Touches nothing else.
 #include <concepts>
 #include <type_traits>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/types.hpp"
 
 namespace dfcouple::dem {
 
-/// The law evaluates from the contact frame too (ContactFrame, force_in_frame).
+// The contract's hooks are core's (contact_hooks.hpp); the passes name them so.
 template <class Law>
-inline constexpr bool frame_law = requires(const typename Law::params& p, typename Law::state& s,
-                                           const ContactFrame& f) {
-    { Law::force_in_frame(p, s, f) } -> std::same_as<ContactForce>;
-};
-/// The law's state carries its shear force as `shear` (along perp(n)).
+inline constexpr bool frame_law = hooks::has_force_in_frame<Law>;
 template <class Law>
-inline constexpr bool has_shear_state = requires(typename Law::state s) {
-    { s.shear } -> std::convertible_to<real>;
-};
-/// The law's params carry a normal dashpot ratio `damping`.
+inline constexpr bool has_shear_state = hooks::has_shear_state<Law>;
 template <class Law>
-inline constexpr bool has_damping_param = requires(const typename Law::params& p) {
-    { p.damping } -> std::convertible_to<real>;
-};
-/// The law reports its elastic energy: energy(params, state, overlap).
-template <class Law>
-inline constexpr bool has_energy = requires(const typename Law::params& p, const typename Law::state& s) {
-    { Law::energy(p, s, real(0)) } -> std::convertible_to<real>;
-};
+inline constexpr bool has_energy = hooks::has_energy<Law>;
 
 /// A law whose state carries its shear force as `shear` (and reports it as
 /// ContactForce::shear) needs no stored copy of it: the slot is empty then.
@@ -42,10 +28,7 @@ using shear_slot = std::conditional_t<has_shear_state<Law>, NoSlot, real>;
 /// The state's shear force (0 for a law that keeps none).
 template <class Law>
 [[nodiscard]] real shear_of(const typename Law::state& s) noexcept {
-    if constexpr (has_shear_state<Law>)
-        return static_cast<real>(s.shear);
-    else
-        return 0;
+    return hooks::shear_force<Law>(s);
 }
 /// The shear force of the last pass of a contact record C (with members s and fs).
 template <class Law, class C>

@@ -35,7 +35,7 @@
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/geometry.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/domain.hpp"
 

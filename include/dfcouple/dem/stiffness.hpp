@@ -14,7 +14,7 @@
 // pebble-wall LinearContact::params (Domain::set_wall_contact_params takes the second).
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 
 namespace dfcouple::dem {
 

@@ -20,6 +20,7 @@
 #include <concepts>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/types.hpp"
 
 namespace dfcouple::dem {
@@ -60,28 +61,18 @@ struct BodyStiffness {
     }
 };
 
-/// The shear stiffness of a law for the step estimate: its shear_stiffness() when it has
-/// one, else its params' ks, else the normal stiffness.
+/// The shear stiffness of a law for the step estimate (contact_hooks.hpp).
 template <class Law>
 [[nodiscard]] real shear_stiffness_of(const typename Law::params& p, const ContactKinematics& k) noexcept {
-    if constexpr (requires { { Law::shear_stiffness(p, k) } -> std::convertible_to<real>; })
-        return Law::shear_stiffness(p, k);
-    else if constexpr (requires { { p.ks } -> std::convertible_to<real>; })
-        return p.ks;
-    else
-        return Law::normal_stiffness(p, k);
+    return hooks::shear_stiffness<Law>(p, k);
 }
 
-/// sqrt(1 + zeta^2) - zeta: the central-difference limit of a damped oscillator over 2/omega.
-/// Laws whose params carry a normal damping ratio `damping` get it; others 1.
+/// sqrt(1 + zeta^2) - zeta: the central-difference limit of a damped oscillator over 2/omega,
+/// with the law's normal dashpot ratio zeta (contact_hooks.hpp; 1 without a dashpot).
 template <class Law>
 [[nodiscard]] real damping_step_factor(const typename Law::params& p) noexcept {
-    if constexpr (requires { { p.damping } -> std::convertible_to<real>; }) {
-        const real z = std::max(real(0), static_cast<real>(p.damping));
-        return std::sqrt(1 + z * z) - z;
-    } else {
-        return 1;
-    }
+    const real z = hooks::damping_ratio<Law>(p);
+    return std::sqrt(1 + z * z) - z;
 }
 
 }  // namespace dfcouple::dem

@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 
@@ -52,6 +53,13 @@ struct ViscousHooke {
     }
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
         return force_in_frame(p, s, ContactFrame::of(k));
+    }
+
+    /// The dashpot's work over the step, m_eff gamma_n (V.n)^2 dt (contact_hooks.hpp).
+    [[nodiscard]] static real dissipation(const params& p, const ContactKinematics& k, const ContactForce& /*f*/) noexcept {
+        if (!(k.overlap > 0)) return 0;
+        const real vn = k.velocity.dot(k.normal);
+        return k.mass * p.gamma_n * vn * vn * k.dt;
     }
 
     /// Elastic energy stored in the contact (J): normal and shear springs.

@@ -12,7 +12,7 @@
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/geometry.hpp"
-#include "dfcouple/couple/linear_contact.hpp"
+#include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/couple/shape.hpp"
 
 namespace dfcouple::testing {

@@ -1,10 +1,12 @@
 #pragma once
-// The minimal linear contact law (seed Eqs. 2, 8-14): a normal spring with an optional
-// normal dashpot, an incremental shear spring, and a Coulomb limit mu |F_n|. It serves
-// particle-wall contacts of the coupler's tests and is the DEM's linear law.
+// The linear contact law (seed Eqs. 2, 8-14): a normal spring with an optional normal
+// dashpot, an incremental shear spring, and a Coulomb limit mu |F_n|. The DEM's linear
+// law and the particle-wall law of the coupler's tests; contact/ holds the laws that
+// both the reference DEM and the coupling harnesses include (it includes core/ only).
 #include <cmath>
 
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/contact_hooks.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 
@@ -43,6 +45,11 @@ struct LinearContact {
     }
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
         return force_in_frame(p, s, ContactFrame::of(k));
+    }
+
+    /// The dashpot's work over the step, c (V.n)^2 dt (contact_hooks.hpp).
+    [[nodiscard]] static real dissipation(const params& p, const ContactKinematics& k, const ContactForce& /*f*/) noexcept {
+        return hooks::ratio_dashpot_work(p.damping, p.kn, k);
     }
 
     /// Elastic energy stored in the contact (J): normal and shear springs.
