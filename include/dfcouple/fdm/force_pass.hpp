@@ -1,0 +1,188 @@
+#pragma once
+// The zone force pass of fdm::Domain: per zone, the strain increments of its four
+// sub-zone triangles from the nodal velocities, their stress update by the
+// constitutive policy, and the zone's eight corner forces; and the node -> corner
+// lists by which a node gathers its corner forces in ascending zone order (so that the
+// sum does not depend on the thread count). Owns: the kernel's arithmetic (stateless;
+// it writes the stresses, states and corner forces it is handed) and the corner lists.
+// Touches nothing else of the domain.
+//
+// Each quad is two overlays of two constant-strain triangles (A: abc + acd, B: abd +
+// bcd); docs/fdm.md has the equations. The zone geometry (triangle gradients) is
+// recomputed from the node coordinates in every step rather than stored: it costs a
+// few flops per triangle but saves the memory traffic of 36 stored reals per zone, and
+// it is the same code for small and large strain.
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/fdm/mesh.hpp"
+
+namespace dfcouple::fdm {
+
+/// The triangles of a zone by corner (a, b, c, d) = (0, 1, 2, 3): overlay A, then B.
+inline constexpr std::array<std::array<int, 3>, 4> zone_triangles{{{0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}}};
+
+/// The material constants the zone loop hands to Constitutive::update: the params
+/// themselves, or, when the policy has a `prepare(params)` hook (fdm::Elastic does), the
+/// constants it derives from them once per step (so that no triangle recomputes them).
+template <class C>
+struct prepared_material {
+    using type = typename C::params;
+    [[nodiscard]] static const type& get(const typename C::params& p) noexcept { return p; }
+};
+template <class C>
+    requires requires(const typename C::params& p) { C::prepare(p); }
+struct prepared_material<C> {
+    using type = decltype(C::prepare(std::declval<const typename C::params&>()));
+    [[nodiscard]] static type get(const typename C::params& p) noexcept { return C::prepare(p); }
+};
+
+/// The zone kernel over one constitutive, geometry and discretization policy.
+template <class Constitutive, class Geometry, class Discretization>
+struct ZoneKernel {
+    using state = typename Constitutive::state;
+
+    /// The kinematics of one sub-zone triangle (corners I, J, K of the zone, counter-
+    /// clockwise): its edge vectors e_k = (y_j - y_l, x_l - x_j) (2A grad N_k, Gauss),
+    /// twice its area, its strain increment (tensor shear) and rotation increment w dt.
+    struct TriKin {
+        real ex0, ex1, ex2, ey0, ey1, ey2, a2, wgt, spin;
+    };
+    template <int I, int J, int K>
+    static TriKin kinematics(const real* px, const real* py, const real* vx, const real* vy, real dt,
+                             SymTensor& de) noexcept {
+        TriKin g;
+        g.ex0 = py[J] - py[K];
+        g.ex1 = py[K] - py[I];
+        g.ex2 = py[I] - py[J];
+        g.ey0 = px[K] - px[J];
+        g.ey1 = px[I] - px[K];
+        g.ey2 = px[J] - px[I];
+        g.a2 = g.ey2 * g.ex1 - g.ey1 * g.ex2;  // (x_j - x_i)(y_k - y_i) - (x_k - x_i)(y_j - y_i)
+        const real ia = dt / g.a2;
+        const real lxx = (vx[I] * g.ex0 + vx[J] * g.ex1 + vx[K] * g.ex2) * ia;
+        const real lxy = (vx[I] * g.ey0 + vx[J] * g.ey1 + vx[K] * g.ey2) * ia;
+        const real lyx = (vy[I] * g.ex0 + vy[J] * g.ex1 + vy[K] * g.ex2) * ia;
+        const real lyy = (vy[I] * g.ey0 + vy[J] * g.ey1 + vy[K] * g.ey2) * ia;
+        const real sum_x = px[I] + px[J] + px[K];
+        de = {lxx, lyy, Geometry::out_of_plane_rate(vx[I] + vx[J] + vx[K], sum_x) * dt, 0.5 * (lxy + lyx)};
+        g.spin = 0.5 * (lyx - lxy);
+        g.wgt = Geometry::weight(sum_x);
+        return g;
+    }
+
+    /// Stress update of one triangle (Jaumann rotation first in large strain) and its
+    /// corner forces -V sigma grad N_k with overlay weight 1/2, i.e. -(w / 4) sigma e_k
+    /// (w the geometry weight), added to the zone's corners I, J, K.
+    template <bool Large, int I, int J, int K, class Material>
+    static void forces(const Material& mat, const TriKin& g, const SymTensor& de, SymTensor& S, state& st, real* fx,
+                       real* fy) noexcept {
+        SymTensor s = S;
+        if constexpr (Large) {
+            // rotation by phi = atan(w dt): cos 2 phi and sin 2 phi, exactly orthogonal
+            const real th = g.spin, d = 1 / (1 + th * th);
+            const real c2 = (1 - th * th) * d, s2 = 2 * th * d;
+            const real m = 0.5 * (s.xx + s.yy), h = 0.5 * (s.xx - s.yy);
+            const real sxx = m + h * c2 - s.xy * s2, syy = m - h * c2 + s.xy * s2, sxy = h * s2 + s.xy * c2;
+            s.xx = sxx;
+            s.yy = syy;
+            s.xy = sxy;
+        }
+        Constitutive::update(mat, st, s, de);
+        S = s;
+        const real c = 0.25 * g.wgt;
+        const real f0x = c * (s.xx * g.ex0 + s.xy * g.ey0), f0y = c * (s.xy * g.ex0 + s.yy * g.ey0);
+        const real f1x = c * (s.xx * g.ex1 + s.xy * g.ey1), f1y = c * (s.xy * g.ex1 + s.yy * g.ey1);
+        const real f2x = -(f0x + f1x), f2y = -(f0y + f1y);  // e_0 + e_1 + e_2 = 0
+        fx[I] -= f0x;
+        fx[J] -= f1x;
+        fx[K] -= f2x;
+        fy[I] -= f0y;
+        fy[J] -= f1y;
+        fy[K] -= f2y;
+        if constexpr (Geometry::axisymmetric) {
+            const real hoop = s.zz * g.a2 / 12;  // 0.5 sigma_tt A / 3 per corner
+            fx[I] -= hoop;
+            fx[J] -= hoop;
+            fx[K] -= hoop;
+        }
+    }
+
+    /// One zone: strain increments, stress updates and the 8 corner forces (into cf).
+    /// Returns false when a triangle is inverted or degenerate (checked in large strain).
+    template <bool Large, class Material>
+    static bool zone(const Material& mat, const std::array<std::uint32_t, 4>& q, const real* X, const real* Y,
+                     const real* VX, const real* VY, SymTensor* S, state* ST, real* cf, real dt) noexcept {
+        const real px[4]{X[q[0]], X[q[1]], X[q[2]], X[q[3]]};
+        const real py[4]{Y[q[0]], Y[q[1]], Y[q[2]], Y[q[3]]};
+        const real vx[4]{VX[q[0]], VX[q[1]], VX[q[2]], VX[q[3]]};
+        const real vy[4]{VY[q[0]], VY[q[1]], VY[q[2]], VY[q[3]]};
+        std::array<SymTensor, 4> de;
+        // triangles abc, acd (overlay A), abd, bcd (overlay B): = zone_triangles
+        const TriKin g0 = kinematics<0, 1, 2>(px, py, vx, vy, dt, de[0]);
+        const TriKin g1 = kinematics<0, 2, 3>(px, py, vx, vy, dt, de[1]);
+        const TriKin g2 = kinematics<0, 1, 3>(px, py, vx, vy, dt, de[2]);
+        const TriKin g3 = kinematics<1, 2, 3>(px, py, vx, vy, dt, de[3]);
+        const std::array<real, 4> w{0.5 * g0.a2 * g0.wgt, 0.5 * g1.a2 * g1.wgt, 0.5 * g2.a2 * g2.wgt,
+                                    0.5 * g3.a2 * g3.wgt};
+        Discretization::template combine<Geometry>(de, w);
+        real fx[4]{0, 0, 0, 0}, fy[4]{0, 0, 0, 0};
+        forces<Large, 0, 1, 2>(mat, g0, de[0], S[0], ST[0], fx, fy);
+        forces<Large, 0, 2, 3>(mat, g1, de[1], S[1], ST[1], fx, fy);
+        forces<Large, 0, 1, 3>(mat, g2, de[2], S[2], ST[2], fx, fy);
+        forces<Large, 1, 2, 3>(mat, g3, de[3], S[3], ST[3], fx, fy);
+        for (int k = 0; k < 4; ++k) {
+            cf[2 * k] = fx[k];
+            cf[2 * k + 1] = fy[k];
+        }
+        if constexpr (Large) return g0.a2 > 0 && g1.a2 > 0 && g2.a2 > 0 && g3.a2 > 0;
+        return true;
+    }
+};
+
+/// Per node, the offsets into the corner-force array (8 reals per zone: x, y of corners
+/// a, b, c, d) of its zone corners, in ascending zone order (CSR); and the zones' nodes
+/// as 32-bit indices (half the traffic of the zone loop).
+struct CornerLists {
+    std::vector<std::uint32_t> begin, corner;
+    std::vector<std::array<std::uint32_t, 4>> zone_nodes;
+
+    CornerLists() = default;
+    explicit CornerLists(const Mesh& mesh) {
+        const std::size_t nn = mesh.node_count(), nz = mesh.zone_count();
+        begin.assign(nn + 1, 0);
+        for (std::size_t z = 0; z < nz; ++z)
+            for (int k = 0; k < 4; ++k) ++begin[mesh.zone(z)[k] + 1];
+        for (std::size_t i = 0; i < nn; ++i) begin[i + 1] += begin[i];
+        corner.assign(4 * nz, 0);
+        std::vector<std::uint32_t> next(begin.begin(), begin.end() - 1);
+        for (std::size_t z = 0; z < nz; ++z)
+            for (int k = 0; k < 4; ++k) corner[next[mesh.zone(z)[k]]++] = static_cast<std::uint32_t>(8 * z + 2 * k);
+        zone_nodes.resize(nz);
+        for (std::size_t z = 0; z < nz; ++z)
+            for (int k = 0; k < 4; ++k) zone_nodes[z][k] = static_cast<std::uint32_t>(mesh.zone(z)[k]);
+    }
+
+    /// Adds node i's corner forces cf to (fx, fy) and their magnitudes per component to
+    /// (ax, ay), in ascending zone order; CB, CO: begin and corner (raw, for the hot loop).
+    static void gather(const std::uint32_t* CB, const std::uint32_t* CO, const real* cf, std::size_t i, real& fx,
+                       real& fy, real& ax, real& ay) noexcept {
+        for (std::uint32_t c = CB[i]; c < CB[i + 1]; ++c) {
+            const real x = cf[CO[c]], y = cf[CO[c] + 1];
+            fx += x;
+            fy += y;
+            ax += std::abs(x);
+            ay += std::abs(y);
+        }
+    }
+    void gather(const real* cf, std::size_t i, real& fx, real& fy, real& ax, real& ay) const noexcept {
+        gather(begin.data(), corner.data(), cf, i, fx, fy, ax, ay);
+    }
+};
+
+}  // namespace dfcouple::fdm

@@ -1,0 +1,157 @@
+#pragma once
+// The explicit step of fdm::Domain: the zone force pass (force_pass.hpp) over every
+// zone, then per node the gather of its corner forces (ascending zone order) plus
+// external loads, gravity and coupling force, damping (the Damping policy), the
+// velocity update v += dt F / m (inertial mass: lumped, or scaled), fixed and
+// prescribed components, and u += dt v (x += dt v in large strain); with the largest
+// unbalanced force and the applied-force sums the unbalanced-force ratio is made of.
+// Both loops run in one OpenMP region (when compiled with OpenMP and the domain is
+// large enough); the results are bit-identical for every thread count.
+//
+// Owns: nothing but the loops. It writes through the StepArrays it is handed (the
+// nodal velocities, displacements, large-strain coordinates, triangle stresses and
+// states, corner forces and the per-block partial sums) and reads the rest; the clock,
+// the counters and the error messages stay with the domain.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/fdm/force_pass.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#define DFCOUPLE_FDM_OMP(x) _Pragma(#x)
+#else
+#define DFCOUPLE_FDM_OMP(x)
+#endif
+
+namespace dfcouple::fdm {
+
+/// Nodes per partial sum of the applied-force magnitudes (the mean of the ratio).
+inline constexpr std::size_t node_sum_block = 1024;
+
+/// The raw arrays one step reads and writes (the loops see plain pointers).
+template <class State>
+struct StepArrays {
+    const std::array<std::uint32_t, 4>* zones;  // the zones' nodes
+    real *X, *Y;                                // geometry coordinates (moved in large strain)
+    real *VX, *VY, *UX, *UY;                    // velocities, displacements
+    const real *VPX, *VPY;                      // prescribed velocities
+    const real *EX, *EY, *CX, *CY;              // external loads, coupling forces
+    const real *M, *IM;                         // physical mass (gravity), 1 / inertial mass
+    const unsigned char* FIX;                   // bit 0: x fixed, bit 1: y fixed
+    const std::uint32_t *CB, *CO;               // corner lists (CornerLists::begin, corner)
+    SymTensor* S;                               // 4 per zone
+    State* ST;                                  // 4 per zone
+    real* CF;                                   // 8 per zone
+    real* PART;                                 // per block of node_sum_block nodes
+    std::size_t nn, nz, nblocks;
+    real gx, gy;    // gravity
+    real vlim2;     // the runaway limit, squared
+};
+
+/// What a step found: the squared largest unbalanced force, the sum of the applied
+/// force magnitudes, the first inverted zone (nz: none), the first runaway node (nn:
+/// none).
+struct StepOutcome {
+    real max_unb2 = 0, sum_applied = 0;
+    std::size_t bad_zone = 0, bad_node = 0;
+};
+
+/// One explicit step of dt over the arrays a, with the material constants mat (one set
+/// for every zone) and the damping policy damp. parallel: run the loops on the OpenMP
+/// threads.
+template <class Kernel, bool Large, class Material, class Damping, class State>
+StepOutcome explicit_step(const Material& material, const Damping& damping, const StepArrays<State>& a, real dt,
+                          [[maybe_unused]] bool parallel) {
+    // local copies: the constants stay in registers
+    const Material mat = material;
+    const Damping damp = damping;
+    const std::size_t nn = a.nn, nz = a.nz, nblocks = a.nblocks;
+    const std::array<std::uint32_t, 4>* const zones = a.zones;
+    real* const X = a.X;
+    real* const Y = a.Y;
+    real* const VX = a.VX;
+    real* const VY = a.VY;
+    real* const UX = a.UX;
+    real* const UY = a.UY;
+    const real* const VPX = a.VPX;
+    const real* const VPY = a.VPY;
+    const real* const EX = a.EX;
+    const real* const EY = a.EY;
+    const real* const CX = a.CX;
+    const real* const CY = a.CY;
+    const real* const M = a.M;
+    const real* const IM = a.IM;
+    const unsigned char* const FIX = a.FIX;
+    const std::uint32_t* const CB = a.CB;
+    const std::uint32_t* const CO = a.CO;
+    SymTensor* const S = a.S;
+    State* const ST = a.ST;
+    real* const CF = a.CF;
+    real* const PART = a.PART;
+    const real gx = a.gx, gy = a.gy, vlim2 = a.vlim2;
+    std::size_t bad_zone = nz, bad_node = nn;
+    real max_unb2 = 0;
+    DFCOUPLE_FDM_OMP(omp parallel if (parallel))
+    {
+        DFCOUPLE_FDM_OMP(omp for schedule(static) reduction(min : bad_zone))
+        for (std::size_t z = 0; z < nz; ++z)
+            if (!Kernel::template zone<Large>(mat, zones[z], X, Y, VX, VY, S + 4 * z, ST + 4 * z, CF + 8 * z, dt))
+                bad_zone = std::min(bad_zone, z);
+        DFCOUPLE_FDM_OMP(omp for schedule(static) nowait reduction(max : max_unb2) reduction(min : bad_node))
+        for (std::size_t b = 0; b < nblocks; ++b) {
+            real sum = 0;
+            const std::size_t end = std::min(nn, (b + 1) * node_sum_block);
+            for (std::size_t i = b * node_sum_block; i < end; ++i) {
+                real Fx = 0, Fy = 0, Ax = 0, Ay = 0;
+                CornerLists::gather(CB, CO, CF, i, Fx, Fy, Ax, Ay);
+                const real m = M[i], mgx = m * gx, mgy = m * gy;
+                Fx += EX[i] + CX[i] + mgx;
+                Fy += EY[i] + CY[i] + mgy;
+                Ax += std::abs(EX[i]) + std::abs(CX[i]) + std::abs(mgx);
+                Ay += std::abs(EY[i]) + std::abs(CY[i]) + std::abs(mgy);
+                sum += std::sqrt(Ax * Ax + Ay * Ay);
+                real vx = VX[i], vy = VY[i];
+                real ux = 0, uy = 0;  // unbalanced (free components only)
+                const real dtm = dt * IM[i];
+                if (FIX[i] & 1U) {
+                    vx = VPX[i];
+                } else {
+                    ux = Fx;
+                    vx += dtm * damp(Fx, vx);
+                }
+                if (FIX[i] & 2U) {
+                    vy = VPY[i];
+                } else {
+                    uy = Fy;
+                    vy += dtm * damp(Fy, vy);
+                }
+                max_unb2 = std::max(max_unb2, ux * ux + uy * uy);
+                if (!(vx * vx + vy * vy <= vlim2)) bad_node = std::min(bad_node, i);
+                VX[i] = vx;
+                VY[i] = vy;
+                UX[i] += dt * vx;
+                UY[i] += dt * vy;
+                if constexpr (Large) {
+                    X[i] += dt * vx;
+                    Y[i] += dt * vy;
+                }
+            }
+            PART[b] = sum;
+        }
+    }
+    StepOutcome out;
+    for (std::size_t b = 0; b < nblocks; ++b) out.sum_applied += PART[b];
+    out.max_unb2 = max_unb2;
+    out.bad_zone = bad_zone;
+    out.bad_node = bad_node;
+    return out;
+}
+
+}  // namespace dfcouple::fdm
+
+#undef DFCOUPLE_FDM_OMP
