@@ -14,3 +14,10 @@ dfcouple_add_catch(NAME fdm.circular FILTER "[fdm][circular]~[slow]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.circular_domain_size FILTER "[fdm][circular][slow]" LABELS fdm slow)
 # Mohr-Coulomb at the element level (tests/test_mohr_coulomb.cpp, tags [fdm][mc]).
 dfcouple_add_catch(NAME fdm.mohr_coulomb FILTER "[mc]" LABELS fdm)
+# Several materials in one domain (tests/test_fdm_materials.cpp, tags [fdm][materials]...).
+dfcouple_add_catch(NAME fdm.materials_two_layers FILTER "[fdm][materials][two_layers]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.materials_interface_patch FILTER "[fdm][materials][interface_patch]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.materials_own_step FILTER "[fdm][materials][own_step]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.materials_state_init FILTER "[fdm][materials][state_init]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.materials_state FILTER "[fdm][materials][material_state]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.materials_bad_input FILTER "[fdm][materials][bad_materials]" LABELS fdm)

@@ -27,6 +27,13 @@
 // after step n the stresses belong to the displacement before the step's position
 // update (the usual staggering of the explicit scheme).
 //
+// Materials (docs/fdm.md, "Several materials"): every zone carries a material index;
+// the domain holds parameter sets of its Constitutive policy and a density per
+// material (add_material), given to zones by zone group or by a predicate on the zone
+// centroid (assign_material). Material 0 is the constructor's and holds every zone
+// until then. Masses, the critical step and mass scaling use each zone's own density
+// and wave modulus.
+//
 // Runtime features (docs/fdm-runtime.md): mass scaling for static solutions
 // (enable_mass_scaling), large strain, OpenMP over zones and nodes (when compiled
 // with OpenMP; bit-identical results for every thread count), save()/restore().
@@ -37,6 +44,7 @@
 //   boundary_conditions.hpp  fixities, prescribed velocities, loads, boundary edges
 //   mass_scaling.hpp         lumped and scaled nodal masses
 //   timestep.hpp             the critical time step rule
+//   materials.hpp            parameter sets, densities, the zones' material indices
 //   diagnostics.hpp          zone stress, centroid, kinetic energy, unbalanced ratio
 //   state.hpp                the binary state file (save / restore)
 //   node_field.hpp           a 2D nodal field as two arrays
@@ -46,6 +54,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <concepts>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -70,6 +79,7 @@
 #include "dfcouple/fdm/geometry.hpp"
 #include "dfcouple/fdm/integrator.hpp"
 #include "dfcouple/fdm/mass_scaling.hpp"
+#include "dfcouple/fdm/materials.hpp"
 #include "dfcouple/fdm/mesh.hpp"
 #include "dfcouple/fdm/node_field.hpp"
 #include "dfcouple/fdm/state.hpp"
@@ -114,13 +124,12 @@ public:
     /// fork costs more than it saves; the results are the same either way).
     static constexpr std::size_t parallel_zones = 2048;
 
-    /// mesh: checked (Mesh::validate); material: checked (Constitutive::validate);
-    /// density rho (kg/m^3) > 0.
+    /// mesh: checked (Mesh::validate); material (material 0, of every zone): checked
+    /// (Constitutive::validate); density rho (kg/m^3) > 0.
     Domain(Mesh mesh, const params& material, real density, Damping damping = Damping{})
-        : mesh_(std::move(mesh)), mat_(material), rho_(density), damping_(damping) {
+        : mesh_(std::move(mesh)), damping_(damping) {
         mesh_.validate();
-        Constitutive::validate(mat_);
-        require_positive("fdm::Domain density", rho_);
+        mats_ = Materials<Constitutive>(material, density, mesh_.zone_count());
         damping_.validate();
         const std::size_t nn = mesh_.node_count(), nz = mesh_.zone_count();
         if (nz > (std::size_t{1} << 28))
@@ -139,24 +148,13 @@ public:
         stress_.assign(4 * nz, SymTensor{});
         state_.assign(4 * nz, state{});
         cf_.assign(8 * nz, 0.0);
-        cp_ = std::sqrt(Constitutive::wave_modulus(mat_) / rho_);
-        require_positive("fdm::Domain p-wave speed sqrt(wave_modulus / density)", cp_);
-        velocity_limit_ = cp_;
         real scale = 0;
         for (std::size_t z = 0; z < nz; ++z) {
             const Quad& q = mesh_.zone(z);
             for (int k = 0; k < 4; ++k) scale = std::max(scale, (x0_[q[(k + 1) % 4]] - x0_[q[k]]).norm());
             scale = std::max({scale, (x0_[q[2]] - x0_[q[0]]).norm(), (x0_[q[3]] - x0_[q[1]]).norm()});
         }
-        mass_ = lumped_masses<Geometry>(mesh_, x0_, [this](std::size_t) { return rho_; });
-        for (std::size_t i = 0; i < nn; ++i)
-            if (!(mass_[i] > 0))
-                fail_input(fmt::format("fdm node {} mass", i), mass_[i],
-                           "must be > 0: the node belongs to no zone (remove it or attach it to a zone)");
-        real min_ratio = std::numeric_limits<real>::infinity();
-        for (std::size_t z = 0; z < nz; ++z) min_ratio = std::min(min_ratio, zone_area_over_diagonal(mesh_, x0_, z));
-        physical_critical_dt_ = critical_dt_ = dt_constant * min_ratio / cp_;
-        set_inverse_masses(mass_);
+        set_material_dependent();
         bc_ = BoundaryConditions<Geometry>(mesh_, x0_, 1e-12 * scale);  // u_r = 0 on the axis
         corners_ = CornerLists(mesh_);
         partial_.assign((nn + node_sum_block - 1) / node_sum_block, 0.0);
@@ -206,22 +204,70 @@ public:
         }
     }
 
-    /// Runaway limit on nodal speed (m/s; default the p-wave speed): step() throws an
-    /// instability_error naming the node when a speed exceeds it or is not finite.
+    /// Runaway limit on nodal speed (m/s; default the p-wave speed, the largest of the
+    /// materials): step() throws an instability_error naming the node when a speed
+    /// exceeds it or is not finite.
     void set_velocity_limit(real v) {
         require_positive("fdm velocity limit", v);
         velocity_limit_ = v;
+        velocity_limit_set_ = true;
     }
     /// true: step() accepts any dt > 0 (for stability studies); false (default): a dt
     /// above critical_dt() is an input_error.
     void allow_unstable_steps(bool allow) noexcept { allow_unstable_ = allow; }
+
+    // --- materials (materials.hpp) -------------------------------------------------
+    /// Adds a material (params checked by Constitutive::validate, density in kg/m^3
+    /// > 0) and returns its index; no zone has it until assign_material() gives it one.
+    std::size_t add_material(const params& material, real density) { return mats_.add(material, density); }
+    /// Gives material m to every zone of a zone group (Mesh::add_zone_group); returns
+    /// the number of zones. An empty group is an input_error (it would assign nothing).
+    std::size_t assign_material(std::string_view zone_group, std::size_t m) {
+        const std::vector<std::size_t>& zones = mesh_.zone_group(zone_group);
+        if (zones.empty())
+            fail_input(fmt::format("fdm::Domain::assign_material zone group \"{}\"", zone_group), "empty",
+                       "must hold at least one zone");
+        return assign_zones(zones, m);
+    }
+    /// Gives material m to every zone whose centroid (reference geometry) satisfies
+    /// pred; returns the number of zones. A predicate that selects no zone is an
+    /// input_error (a region put where the mesh is not).
+    template <class Pred>
+        requires std::predicate<Pred&, const Vec2&>
+    std::size_t assign_material(Pred&& pred, std::size_t m) {
+        std::vector<std::size_t> zones;
+        for (std::size_t z = 0; z < zone_count(); ++z)
+            if (pred(zone_centroid(z))) zones.push_back(z);
+        if (zones.empty())
+            fail_input("fdm::Domain::assign_material predicate", "no zone",
+                       "must select at least one zone centroid (check the region against the mesh)");
+        return assign_zones(zones, m);
+    }
+    /// Gives material m to zone z.
+    void set_zone_material(std::size_t z, std::size_t m) { (void)assign_zones({z}, m); }
+    [[nodiscard]] std::size_t material_count() const noexcept { return mats_.count(); }
+    [[nodiscard]] std::size_t zone_material(std::size_t z) const { return mats_.of_zone(z); }
+    /// Parameters and density of material m (0: the constructor's).
+    [[nodiscard]] const params& material(std::size_t m) const { return mats_.material(m); }
+    [[nodiscard]] real density(std::size_t m) const { return mats_.density(m); }
+
+    /// Sets every zone's constitutive state (all four triangles) to f(z, zone centroid),
+    /// e.g. a state variable that varies with depth or with the zone's material.
+    template <class F>
+        requires std::is_invocable_r_v<state, F&, std::size_t, const Vec2&>
+    void initialize_state(F&& f) {
+        for (std::size_t z = 0; z < zone_count(); ++z) {
+            const state st = f(z, zone_centroid(z));
+            for (int t = 0; t < 4; ++t) state_[4 * z + t] = st;
+        }
+    }
 
     // --- mass scaling (static solutions of the continuum alone; mass_scaling.hpp) --
     /// Replaces the inertial nodal masses by scaled ones so that steps of `dt` (s, default
     /// 1) are stable, FLAC's mass scaling for static solutions. Each node gets
     ///   m_i = (dt^2 / 4) * sum over its triangles of (1/2) M V_t s_k S_t,
     ///   s_k = |b_x^k| + |b_y^k| (+ 1 / sum_x, the hoop gradient, in axisymmetry), S_t = sum_k s_k,
-    /// (M = Constitutive::wave_modulus, V_t the triangle volume, b^k the shape-function
+    /// (M = Constitutive::wave_modulus of the zone's material, V_t the triangle volume, b^k the shape-function
     /// gradients of its corner k, 1/2 the overlay weight): an upper bound on the row sums
     /// of the constant-strain stiffness, so by Gershgorin's theorem the highest frequency
     /// satisfies omega dt <= 2 (the mixed discretization is softer, so it holds there too),
@@ -242,13 +288,13 @@ public:
                     "dfcouple: fdm::Domain::enable_mass_scaling: node {} carries a coupling force; a coupled run "
                     "needs the physical masses and time step (mass scaling is for the continuum alone)",
                     i));
-        const real M = Constitutive::wave_modulus(mat_);
         // local damping scales a force by up to 1 + alpha (when it opposes the velocity),
         // which raises the effective stiffness by as much (measured: without this margin
         // a graded mesh runs away at dt)
         real amplification = 1;
         if constexpr (requires { real(damping_.alpha); }) amplification += damping_.alpha;
-        set_inverse_masses(scaled_masses<Geometry>(mesh_, x0_, [M](std::size_t) { return M; }, dt, amplification));
+        set_inverse_masses(scaled_masses<Geometry>(
+            mesh_, x0_, [this](std::size_t z) { return mats_.modulus_of_zone(z); }, dt, amplification));
         mass_scaling_dt_ = dt;
         critical_dt_ = dt;
     }
@@ -346,8 +392,8 @@ public:
 
     // --- state (state.hpp) ---------------------------------------------------------
     /// Writes the whole evolving state (displacements, velocities, geometry, stresses,
-    /// constitutive states, corner forces, loads, fixities, masses, material, clock and
-    /// modes) to a binary file; io_error naming the path on failure.
+    /// constitutive states, corner forces, loads, fixities, masses, materials and the
+    /// zones' material indices, clock and modes) to a binary file; io_error naming the path on failure.
     void save(const std::filesystem::path& path) const {
         static_assert(std::is_trivially_copyable_v<state> && std::is_trivially_copyable_v<params> &&
                           std::is_trivially_copyable_v<Damping>,
@@ -357,8 +403,7 @@ public:
         w.value(zone_count());
         w.vector(x0_);
         w.vector(mesh_.zones());
-        w.value(mat_);
-        w.value(rho_);
+        mats_.write(w);
         w.value(damping_);
         for (const NodeField* nf : {&u_, &v_, &bc_.vp, &bc_.fext, &fc_}) {
             w.vector(nf->x);
@@ -379,11 +424,12 @@ public:
         w.value(steps_);
         w.value(static_cast<std::uint8_t>(allow_unstable_));
         w.value(static_cast<std::uint8_t>(large_strain_));
+        w.value(static_cast<std::uint8_t>(velocity_limit_set_));
         w.close();
     }
 
     /// Reads a state written by save() into this domain, which must be of the same type
-    /// and built on the same mesh (state_error otherwise); the material, damping and all
+    /// and built on the same mesh (state_error otherwise); the materials, damping and all
     /// the evolving state come from the file, so the run continues bit-identically.
     /// io_error naming the path when the file cannot be read or is truncated. The
     /// domain is unchanged when it throws.
@@ -400,8 +446,7 @@ public:
                                           "from this domain's mesh (restore onto the same mesh)",
                                           path.string()));
         Domain d = *this;  // read into a copy: *this stays as it was if the file is bad
-        d.mat_ = r.template value<params>();
-        d.rho_ = r.template value<real>();
+        d.mats_.read(r, nz);
         d.damping_ = r.template value<Damping>();
         for (NodeField* nf : {&d.u_, &d.v_, &d.bc_.vp, &d.bc_.fext, &d.fc_}) {
             nf->x = r.template vector<real>(nn);
@@ -422,6 +467,7 @@ public:
         d.steps_ = r.template value<std::size_t>();
         d.allow_unstable_ = r.template value<std::uint8_t>() != 0;
         d.large_strain_ = r.template value<std::uint8_t>() != 0;
+        d.velocity_limit_set_ = r.template value<std::uint8_t>() != 0;
         r.end();
         *this = std::move(d);
     }
@@ -469,8 +515,10 @@ public:
     /// Area centroid of zone z in the reference geometry.
     [[nodiscard]] Vec2 zone_centroid(std::size_t z) const { return fdm::zone_centroid(mesh_.zone(z), x0_); }
     [[nodiscard]] const Mesh& mesh() const noexcept { return mesh_; }
-    [[nodiscard]] const params& material() const noexcept { return mat_; }
-    [[nodiscard]] real density() const noexcept { return rho_; }
+    /// Material 0 (the constructor's) and its density.
+    [[nodiscard]] const params& material() const noexcept { return mats_.material(0); }
+    [[nodiscard]] real density() const noexcept { return mats_.density(0); }
+    /// The p-wave speed sqrt(wave_modulus / density), the largest of the materials (m/s).
     [[nodiscard]] real p_wave_speed() const noexcept { return cp_; }
     [[nodiscard]] std::size_t steps_taken() const noexcept { return steps_; }
     [[nodiscard]] real time() const noexcept { return time_; }
@@ -512,6 +560,33 @@ private:
     }
 
     using Kernel = ZoneKernel<Constitutive, Geometry, Discretization>;
+    using Prepared = typename prepared_material<Constitutive>::type;
+
+    std::size_t assign_zones(const std::vector<std::size_t>& zones, std::size_t m) {
+        if (steps_ > 0)
+            throw state_error(fmt::format("dfcouple: fdm::Domain::assign_material after {} steps: assign the materials "
+                                          "before the first step (they set the masses and the critical step)",
+                                          steps_));
+        mats_.check_index(m);
+        for (const std::size_t z : zones) mats_.assign(z, m);
+        set_material_dependent();
+        if (mass_scaled()) enable_mass_scaling(mass_scaling_dt_);
+        return zones.size();
+    }
+
+    /// The lumped masses, the critical step (timestep.hpp) and the p-wave speed from
+    /// each zone's own density and wave modulus.
+    void set_material_dependent() {
+        mass_ = lumped_masses<Geometry>(mesh_, x0_, [this](std::size_t z) { return mats_.density_of_zone(z); });
+        for (std::size_t i = 0; i < node_count(); ++i)
+            if (!(mass_[i] > 0))
+                fail_input(fmt::format("fdm node {} mass", i), mass_[i],
+                           "must be > 0: the node belongs to no zone (remove it or attach it to a zone)");
+        physical_critical_dt_ = critical_dt_ = fdm::critical_dt(mesh_, x0_, mats_);
+        cp_ = mats_.max_wave_speed();
+        if (!velocity_limit_set_) velocity_limit_ = cp_;
+        set_inverse_masses(mass_);
+    }
 
     template <bool Large>
     void step_impl(real dt) {
@@ -544,8 +619,17 @@ private:
                                   .gx = g_.x(),
                                   .gy = g_.y(),
                                   .vlim2 = velocity_limit_ * velocity_limit_};
-        const StepOutcome o = explicit_step<Kernel, Large>(prepared_material<Constitutive>::get(mat_), damping_, a,
-                                                           dt, nz >= parallel_zones);
+        const bool parallel = nz >= parallel_zones;
+        StepOutcome o;
+        if (mats_.count() == 1) {
+            o = explicit_step<Kernel, Large>(OneMaterial<Prepared>{prepared_material<Constitutive>::get(mats_.material(0))},
+                                             damping_, a, dt, parallel);
+        } else {
+            prepared_.clear();
+            for (const params& p : mats_.all()) prepared_.push_back(prepared_material<Constitutive>::get(p));
+            o = explicit_step<Kernel, Large>(MaterialPerZone<Prepared>{prepared_.data(), mats_.zone_index().data()},
+                                             damping_, a, dt, parallel);
+        }
         ++steps_;
         time_ += dt;
         max_unbalanced_ = std::sqrt(o.max_unb2);
@@ -570,13 +654,13 @@ private:
 
     /// What save() writes first: the file kind, its version and the domain's type.
     [[nodiscard]] static std::string signature() {
-        return fmt::format("dfcouple fdm::Domain state v1; {} / {}; params {} B, state {} B, damping {} B",
+        return fmt::format("dfcouple fdm::Domain state v2; {} / {}; params {} B, state {} B, damping {} B",
                            Geometry::name, Discretization::name, sizeof(params), sizeof(state), sizeof(Damping));
     }
 
     Mesh mesh_;
-    params mat_;
-    real rho_;
+    Materials<Constitutive> mats_;
+    std::vector<Prepared> prepared_;    // per material, the constants of the step (several materials)
     Damping damping_;
     std::vector<Vec2> x0_;
     NodeField u_, v_, fc_;              // displacement, velocity, coupling force
@@ -593,7 +677,7 @@ private:
     real cp_ = 0, critical_dt_ = 0, physical_critical_dt_ = 0, velocity_limit_ = 0;
     real ratio_ = 0, max_unbalanced_ = 0, time_ = 0, mass_scaling_dt_ = 0;
     std::size_t steps_ = 0;
-    bool allow_unstable_ = false, large_strain_ = false;
+    bool allow_unstable_ = false, large_strain_ = false, velocity_limit_set_ = false;
 };
 
 static_assert(ContinuumDomain<Domain<>>);

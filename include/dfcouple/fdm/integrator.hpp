@@ -61,14 +61,28 @@ struct StepOutcome {
     std::size_t bad_zone = 0, bad_node = 0;
 };
 
-/// One explicit step of dt over the arrays a, with the material constants mat (one set
-/// for every zone) and the damping policy damp. parallel: run the loops on the OpenMP
+/// The material constants of every zone: one set for all (held by value, so that they
+/// stay in registers), or one per material picked by the zone's material index.
+template <class Material>
+struct OneMaterial {
+    Material m;
+    [[nodiscard]] const Material& operator()(std::size_t) const noexcept { return m; }
+};
+template <class Material>
+struct MaterialPerZone {
+    const Material* m;           // per material
+    const std::uint32_t* index;  // per zone
+    [[nodiscard]] const Material& operator()(std::size_t z) const noexcept { return m[index[z]]; }
+};
+
+/// One explicit step of dt over the arrays a, with the material constants of zone z
+/// materials(z) and the damping policy damp. parallel: run the loops on the OpenMP
 /// threads.
-template <class Kernel, bool Large, class Material, class Damping, class State>
-StepOutcome explicit_step(const Material& material, const Damping& damping, const StepArrays<State>& a, real dt,
-                          [[maybe_unused]] bool parallel) {
+template <class Kernel, bool Large, class MaterialOfZone, class Damping, class State>
+StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& damping, const StepArrays<State>& a,
+                          real dt, [[maybe_unused]] bool parallel) {
     // local copies: the constants stay in registers
-    const Material mat = material;
+    const MaterialOfZone mat = materials;
     const Damping damp = damping;
     const std::size_t nn = a.nn, nz = a.nz, nblocks = a.nblocks;
     const std::array<std::uint32_t, 4>* const zones = a.zones;
@@ -100,7 +114,7 @@ StepOutcome explicit_step(const Material& material, const Damping& damping, cons
     {
         DFCOUPLE_FDM_OMP(omp for schedule(static) reduction(min : bad_zone))
         for (std::size_t z = 0; z < nz; ++z)
-            if (!Kernel::template zone<Large>(mat, zones[z], X, Y, VX, VY, S + 4 * z, ST + 4 * z, CF + 8 * z, dt))
+            if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, S + 4 * z, ST + 4 * z, CF + 8 * z, dt))
                 bad_zone = std::min(bad_zone, z);
         DFCOUPLE_FDM_OMP(omp for schedule(static) nowait reduction(max : max_unb2) reduction(min : bad_node))
         for (std::size_t b = 0; b < nblocks; ++b) {

@@ -1,12 +1,14 @@
 #pragma once
 // fdm::Mesh: nodes, convex quadrilateral zones over them, and named groups of
-// nodes and of zone edges (for boundary conditions and interfaces).
+// nodes, of zone edges (for boundary conditions and interfaces) and of zones (for
+// materials).
 //
 //   fdm::Mesh m;
 //   auto a = m.add_node({0, 0}); ...                 // any positions
 //   m.add_zone({a, b, c, d});                        // counter-clockwise, convex
 //   m.add_node_group("base", {a, b});
 //   m.add_edge_group("top", {{d, c}});
+//   m.add_zone_group("column", {0, 3});
 //
 // A zone's nodes run counter-clockwise; an inverted (clockwise), degenerate or
 // non-convex zone is an input_error that names the zone and its nodes. A group
@@ -87,6 +89,13 @@ public:
         edge_groups_[name] = std::move(edges);
     }
 
+    /// Names a set of zones (replaces a group of the same name); each must be a zone of
+    /// the mesh already.
+    void add_zone_group(const std::string& name, std::vector<std::size_t> zones) {
+        for (const std::size_t z : zones) require_index(fmt::format("fdm zone group \"{}\" zone", name), z, zones_.size());
+        zone_groups_[name] = std::move(zones);
+    }
+
     [[nodiscard]] std::size_t node_count() const noexcept { return x_.size(); }
     [[nodiscard]] std::size_t zone_count() const noexcept { return zones_.size(); }
     [[nodiscard]] const Vec2& node(std::size_t i) const { return x_[i]; }
@@ -96,6 +105,7 @@ public:
 
     [[nodiscard]] bool has_node_group(std::string_view name) const { return node_groups_.find(name) != node_groups_.end(); }
     [[nodiscard]] bool has_edge_group(std::string_view name) const { return edge_groups_.find(name) != edge_groups_.end(); }
+    [[nodiscard]] bool has_zone_group(std::string_view name) const { return zone_groups_.find(name) != zone_groups_.end(); }
 
     /// The nodes of a group; input_error naming the group (and listing those there are).
     [[nodiscard]] const std::vector<std::size_t>& node_group(std::string_view name) const {
@@ -108,6 +118,13 @@ public:
     [[nodiscard]] const std::vector<Edge>& edge_group(std::string_view name) const {
         const auto it = edge_groups_.find(name);
         if (it == edge_groups_.end()) missing("fdm edge group", name, edge_groups_);
+        return it->second;
+    }
+
+    /// The zones of a group; input_error naming the group (and listing those there are).
+    [[nodiscard]] const std::vector<std::size_t>& zone_group(std::string_view name) const {
+        const auto it = zone_groups_.find(name);
+        if (it == zone_groups_.end()) missing("fdm zone group", name, zone_groups_);
         return it->second;
     }
 
@@ -180,6 +197,7 @@ private:
     std::vector<Quad> zones_;
     GroupMap node_groups_;
     EdgeMap edge_groups_;
+    GroupMap zone_groups_;
 };
 
 }  // namespace dfcouple::fdm

@@ -11,8 +11,8 @@
 //
 // Point fields: displacement, velocity (m, m/s). Cell fields: stress (the zone stress,
 // tension positive; zz = sigma_zz in plane strain, the hoop stress in axisymmetry),
-// sigma_xy, and the maximum shear stress (s_max - s_min) / 2 over the three principal
-// stresses; and, for a constitutive state that reports them, "plastic" (the fraction
+// sigma_xy, the maximum shear stress (s_max - s_min) / 2 over the three principal
+// stresses, "material" (the zone's material index, for a domain that has them); and, for a constitutive state that reports them, "plastic" (the fraction
 // of the zone's four triangles that yielded in the last update) and "plastic_shear"
 // (their mean accumulated plastic shear strain). Points are the current positions
 // (x0 + u).
@@ -76,6 +76,11 @@ template <class Domain>
     io::VtuWriter w(x, d.mesh().zones());
     w.point_vector("displacement", u).point_vector("velocity", v);
     w.cell_tensor("stress", s).cell_scalar("sigma_xy", sxy).cell_scalar("max_shear_stress", tau);
+    if constexpr (requires { d.zone_material(std::size_t{0}); }) {
+        std::vector<real> material(nz);
+        for (std::size_t z = 0; z < nz; ++z) material[z] = static_cast<real>(d.zone_material(z));
+        w.cell_scalar("material", material);
+    }
     using State = std::decay_t<decltype(d.triangle_state(0, 0))>;
     if constexpr (requires(const State& st) { st.elastic(); }) {
         std::vector<real> plastic(nz);
