@@ -28,6 +28,13 @@
 // the principal stresses, so each return is exact (no iteration). The principal
 // directions do not change; the stress is rotated back to x-y.
 //
+// Speed (the zone loop calls this for every triangle every step): the principal
+// stresses in closed form, the constant systems of FLAC's nine returns inverted once
+// per material (prepare()), an elastic trial leaves after one test, and a yielding
+// one takes the return its trial points to (S13, else the edge or corner it breaks
+// towards) when that is admissible; only what is left searches in FLAC's order
+// (update_ordered() always does, the reference the fast path is tested against).
+//
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
 // sigma_t given there is no cut-off.
@@ -117,186 +124,6 @@ struct MohrCoulomb {
 
     [[nodiscard]] static real wave_modulus(const params& p) noexcept { return p.oedometric(); }
 
-    /// The constants update() needs, computed once per step by fdm::Domain (its
-    /// prepare() hook) instead of in every call; the same operations, so the same bits.
-    struct prepared {
-        real G = 0, K = 0, nphi = 1, npsi = 1, st_cut = 0, cohesion = 0;
-    };
-    [[nodiscard]] static prepared prepare(const params& p) noexcept {
-        return {p.shear(), p.bulk(), p.n_phi(), p.n_psi(), p.tension_cutoff(), p.cohesion};
-    }
-    static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
-        update(prepare(p), st, s, de);
-    }
-
-    static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
-        const real G = p.G, K = p.K;
-        const real a1 = K + 4 * G / 3, a2 = K - 2 * G / 3;
-        // Elastic trial.
-        {
-            const real l = a2 * (de.xx + de.yy + de.zz);
-            s.xx += l + 2 * G * de.xx;
-            s.yy += l + 2 * G * de.yy;
-            s.zz += l + 2 * G * de.zz;
-            s.xy += 2 * G * de.xy;
-        }
-        st.flags &= static_cast<std::uint8_t>(~(shear_now | tension_now));
-
-        // Principal stresses: slot 0 the in-plane minor, 1 the in-plane major, 2 zz.
-        const real cen = (s.xx + s.yy) / 2, hd = (s.xx - s.yy) / 2;
-        const real rad = std::hypot(hd, s.xy);
-        const real cos2 = rad > 0 ? hd / rad : 1, sin2 = rad > 0 ? s.xy / rad : 0;
-        const std::array<real, 3> slot{cen - rad, cen + rad, s.zz};
-        std::array<int, 3> ix{0, 1, 2};  // ix[k]: the slot of principal k (s1 <= s2 <= s3)
-        if (slot[ix[2]] < slot[ix[1]]) std::swap(ix[1], ix[2]);
-        if (slot[ix[1]] < slot[ix[0]]) std::swap(ix[0], ix[1]);
-        if (slot[ix[2]] < slot[ix[1]]) std::swap(ix[1], ix[2]);
-        const Vec3 sig{slot[ix[0]], slot[ix[1]], slot[ix[2]]};
-
-        const real nphi = p.nphi, npsi = p.npsi, sq = std::sqrt(nphi);
-        const real kc = 2 * p.cohesion * sq;
-        const real st_cut = p.st_cut;
-        const bool has_t = std::isfinite(st_cut);
-        const real scale = std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion;
-        const real tol = 1e-12 * scale;
-
-        // Surfaces as F = n . sigma - k (positive: violated), flow m (de^p = lambda m).
-        const std::array<Surface, 6> surf{{
-            {{-1, 0, nphi}, {-1, 0, npsi}, kc, true},   // S13: -f_s
-            {{-1, nphi, 0}, {-1, npsi, 0}, kc, true},   // S12: the s2 = s3 neighbour
-            {{0, -1, nphi}, {0, -1, npsi}, kc, true},   // S23: the s1 = s2 neighbour
-            {{0, 0, 1}, {0, 0, 1}, st_cut, false},      // T3: -f_t
-            {{0, 1, 0}, {0, 1, 0}, st_cut, false},      // T2
-            {{1, 0, 0}, {1, 0, 0}, st_cut, false},      // T1
-        }};
-        auto value = [&](int k, const Vec3& x) {
-            const Surface& f = surf[static_cast<std::size_t>(k)];
-            return f.n[0] * x[0] + f.n[1] * x[1] + f.n[2] * x[2] - f.k;
-        };
-        const bool viol_s = value(S13, sig) > tol;
-        const bool viol_t = has_t && value(T3, sig) > tol;
-        if (!viol_s && !viol_t) return;
-
-        bool tension_first = false;
-        if (viol_t) {
-            if (!viol_s) {
-                tension_first = true;
-            } else {
-                const real aP = std::sqrt(1 + nphi * nphi) + nphi, sP = st_cut * nphi - kc;
-                tension_first = sig[2] - st_cut + aP * (sig[0] - sP) > 0;
-            }
-        }
-        using Set = std::array<int, 4>;  // active surfaces, -1 terminated
-        static constexpr std::array<Set, 9> shear_order{{{S13, -1, -1, -1},
-                                                         {S13, S23, -1, -1},
-                                                         {S13, S12, -1, -1},
-                                                         {S13, T3, -1, -1},
-                                                         {S13, S23, T3, -1},
-                                                         {S13, T3, T2, -1},
-                                                         {T3, -1, -1, -1},
-                                                         {T3, T2, -1, -1},
-                                                         {T3, T2, T1, -1}}};
-        static constexpr std::array<Set, 9> tension_order{{{T3, -1, -1, -1},
-                                                           {T3, T2, -1, -1},
-                                                           {T3, T2, T1, -1},
-                                                           {S13, T3, -1, -1},
-                                                           {S13, T3, T2, -1},
-                                                           {S13, S23, T3, -1},
-                                                           {S13, -1, -1, -1},
-                                                           {S13, S23, -1, -1},
-                                                           {S13, S12, -1, -1}}};
-        const auto& order = tension_first ? tension_order : shear_order;
-        // Past FLAC's order (reached near the apex, where every surface meets): every
-        // pair and triple of surfaces; the first admissible return wins, else the least
-        // inadmissible one.
-        static constexpr std::array<Set, 35> rest = [] {
-            std::array<Set, 35> r{};
-            std::size_t q = 0;
-            for (int i = 0; i < 6; ++i)
-                for (int j = i + 1; j < 6; ++j) r[q++] = Set{i, j, -1, -1};
-            for (int i = 0; i < 6; ++i)
-                for (int j = i + 1; j < 6; ++j)
-                    for (int k = j + 1; k < 6; ++k) r[q++] = Set{i, j, k, -1};
-            return r;
-        }();
-
-        Vec3 best = sig, best_eps{0, 0, 0};
-        bool have = false, best_s = false, best_t = false;
-        real best_bad = std::numeric_limits<real>::infinity();
-        for (std::size_t q = 0; q < order.size() + rest.size(); ++q) {
-            const Set& set = q < order.size() ? order[q] : rest[q - order.size()];
-            int n = 0;
-            bool usable = true;
-            while (n < 4 && set[static_cast<std::size_t>(n)] >= 0) {
-                if (!has_t && set[static_cast<std::size_t>(n)] >= T3) usable = false;
-                ++n;
-            }
-            if (!usable) continue;
-            // A_ij = n_i . D m_j, rhs F_i(trial); D m = a2 (sum m) 1 + (a1 - a2) m.
-            std::array<Vec3, 3> dm{};
-            real A[3][3] = {}, b[3] = {};
-            for (int j = 0; j < n; ++j) {
-                const Vec3& m = surf[static_cast<std::size_t>(set[static_cast<std::size_t>(j)])].m;
-                const real sm = m[0] + m[1] + m[2];
-                for (int c = 0; c < 3; ++c) dm[static_cast<std::size_t>(j)][c] = a2 * sm + (a1 - a2) * m[c];
-            }
-            for (int i = 0; i < n; ++i) {
-                const Surface& f = surf[static_cast<std::size_t>(set[static_cast<std::size_t>(i)])];
-                b[i] = value(set[static_cast<std::size_t>(i)], sig);
-                for (int j = 0; j < n; ++j) {
-                    const Vec3& d = dm[static_cast<std::size_t>(j)];
-                    A[i][j] = f.n[0] * d[0] + f.n[1] * d[1] + f.n[2] * d[2];
-                }
-            }
-            real lam[3] = {};
-            if (!solve(A, b, lam, n, a1)) continue;
-            Vec3 x = sig, eps{0, 0, 0};
-            bool any_s = false, any_t = false;
-            real bad = 0;  // the largest breach: negative multiplier, order, a surface
-            for (int j = 0; j < n; ++j) {
-                const int k = set[static_cast<std::size_t>(j)];
-                const Surface& f = surf[static_cast<std::size_t>(k)];
-                bad = std::max(bad, -lam[j] * a1);
-                for (int c = 0; c < 3; ++c) {
-                    x[c] -= lam[j] * dm[static_cast<std::size_t>(j)][c];
-                    if (f.is_shear) eps[c] += lam[j] * f.m[c];
-                }
-                if (lam[j] > 0) (f.is_shear ? any_s : any_t) = true;
-            }
-            bad = std::max({bad, x[0] - x[1], x[1] - x[2]});
-            for (int k = 0; k < 6; ++k)
-                if (k < T3 || has_t) bad = std::max(bad, value(k, x));
-            const bool ok = bad <= 1e3 * tol;
-            if (bad < best_bad) {
-                best_bad = bad;
-                best = x;
-                best_eps = eps;
-                best_s = any_s;
-                best_t = any_t;
-                have = true;
-            }
-            if (ok) break;
-        }
-        if (!have) return;  // nothing solvable (cannot happen for valid params)
-
-        if (best_s) {
-            st.flags |= shear_now | shear_past;
-            const real m = (best_eps[0] + best_eps[1] + best_eps[2]) / 3;
-            const real d0 = best_eps[0] - m, d1 = best_eps[1] - m, d2 = best_eps[2] - m;
-            st.plastic_shear += std::sqrt((d0 * d0 + d1 * d1 + d2 * d2) / 2);
-        }
-        if (best_t) st.flags |= tension_now | tension_past;
-
-        // Back to x-y: the principal directions are kept.
-        std::array<real, 3> out{};
-        for (int k = 0; k < 3; ++k) out[static_cast<std::size_t>(ix[static_cast<std::size_t>(k)])] = best[k];
-        const real c2 = (out[0] + out[1]) / 2, r2 = (out[1] - out[0]) / 2;
-        s.xx = c2 + r2 * cos2;
-        s.yy = c2 - r2 * cos2;
-        s.xy = r2 * sin2;
-        s.zz = out[2];
-    }
-
 private:
     using Vec3 = std::array<real, 3>;
     struct Surface {
@@ -305,6 +132,373 @@ private:
         bool is_shear;
     };
     enum : int { S13 = 0, S12 = 1, S23 = 2, T3 = 3, T2 = 4, T1 = 5 };
+    /// A return onto a set of n <= 3 surfaces with its constant system A_ij = n_i . D m_j
+    /// inverted once: lambda = A^-1 F(trial), sigma = trial - sum_j lambda_j D m_j.
+    struct System {
+        int n = 0;
+        std::array<int, 3> idx{};
+        std::array<Vec3, 3> inv{}, dm{}, ms{};  // (A^-1)_ji; D m_j; m_j of a shear surface, else 0
+        unsigned shear = 0;                     // bit j: surface j is a shear surface
+        bool active = false;                    // solvable, and no cut-off surface without a cut-off
+    };
+    // FLAC's shear-first order of the returns; its tension-first order is a permutation.
+    static constexpr std::array<std::array<int, 3>, 9> flac_sets{{{S13, -1, -1},
+                                                                  {S13, S23, -1},
+                                                                  {S13, S12, -1},
+                                                                  {S13, T3, -1},
+                                                                  {S13, S23, T3},
+                                                                  {S13, T3, T2},
+                                                                  {T3, -1, -1},
+                                                                  {T3, T2, -1},
+                                                                  {T3, T2, T1}}};
+    static constexpr std::array<int, 9> shear_order{0, 1, 2, 3, 4, 5, 6, 7, 8};
+    static constexpr std::array<int, 9> tension_order{6, 7, 8, 3, 5, 4, 0, 1, 2};
+
+public:
+    /// The constants update() needs, computed once per step by fdm::Domain (its
+    /// prepare() hook) instead of in every call: the moduli, the surfaces, and the
+    /// systems of FLAC's nine returns already inverted, so that a yielding zone does no
+    /// elimination (only a return past those, near the apex, still does).
+    struct prepared {
+        real G2 = 0, lambda = 0;  ///< 2G and K - 2G/3: the elastic trial
+        real a1 = 0;              ///< K + 4G/3
+        real nphi = 1, kc = 0, cohesion = 0;
+        real st_cut = 0;  ///< the tension cut-off in effect (infinity: none)
+        bool has_t = false;
+        real aP = 0, sP = 0;  ///< FLAC's bisector h between shear and tension
+        std::array<Surface, 6> surf{};
+        std::array<System, 9> sys{};  ///< the returns of flac_sets
+    };
+    [[nodiscard]] static prepared prepare(const params& p) noexcept {
+        prepared c;
+        const real G = p.shear(), K = p.bulk();
+        c.G2 = 2 * G;
+        c.lambda = K - 2 * G / 3;
+        c.a1 = K + 4 * G / 3;
+        c.nphi = p.n_phi();
+        const real npsi = p.n_psi();
+        c.kc = 2 * p.cohesion * std::sqrt(c.nphi);
+        c.cohesion = p.cohesion;
+        c.st_cut = p.tension_cutoff();
+        c.has_t = std::isfinite(c.st_cut);
+        c.aP = std::sqrt(1 + c.nphi * c.nphi) + c.nphi;
+        c.sP = c.st_cut * c.nphi - c.kc;
+        // Surfaces as F = n . sigma - k (positive: violated), flow m (de^p = lambda m).
+        c.surf = {{
+            {{-1, 0, c.nphi}, {-1, 0, npsi}, c.kc, true},  // S13: -f_s
+            {{-1, c.nphi, 0}, {-1, npsi, 0}, c.kc, true},  // S12: the s2 = s3 neighbour
+            {{0, -1, c.nphi}, {0, -1, npsi}, c.kc, true},  // S23: the s1 = s2 neighbour
+            {{0, 0, 1}, {0, 0, 1}, c.st_cut, false},       // T3: -f_t
+            {{0, 1, 0}, {0, 1, 0}, c.st_cut, false},       // T2
+            {{1, 0, 0}, {1, 0, 0}, c.st_cut, false},       // T1
+        }};
+        for (std::size_t q = 0; q < flac_sets.size(); ++q) c.sys[q] = system(c, flac_sets[q]);
+        return c;
+    }
+    static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        update(prepare(p), st, s, de);
+    }
+
+    static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        update_impl<true>(p, st, s, de);
+    }
+    /// The same update with FLAC's ordered search alone (every return tried in FLAC's
+    /// order until one is admissible, no shortcut): the reference update() is checked against.
+    static void update_ordered(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        update_impl<false>(p, st, s, de);
+    }
+
+    /// Principal stresses of an x-y-z stress in closed form, ordered s1 <= s2 <= s3: of
+    /// the in-plane pair lo, hi = cen -/+ rad and zz, with kz the rank of zz (zz >= hi: 2,
+    /// lo <= zz < hi: 1, else 0); hd = (xx - yy) / 2 with rad fixes the in-plane directions.
+    /// Selects, not swaps: where zz sits among the in-plane pair is not predictable.
+    struct Principal {
+        Vec3 sig{};
+        int kz = 2;
+        real hd = 0, rad = 0;
+    };
+    [[nodiscard]] static Principal principal(const SymTensor& s) noexcept {
+        Principal r;
+        const real cen = (s.xx + s.yy) / 2;
+        r.hd = (s.xx - s.yy) / 2;
+        // sqrt, not hypot: stresses are far from overflow, and hypot costs several times more
+        r.rad = std::sqrt(r.hd * r.hd + s.xy * s.xy);
+        const real lo = cen - r.rad, hi = cen + r.rad, zz = s.zz;
+        r.kz = zz >= hi ? 2 : zz >= lo ? 1 : 0;
+        r.sig = {r.kz == 0 ? zz : lo, r.kz == 1 ? zz : r.kz == 0 ? lo : hi, r.kz == 2 ? zz : hi};
+        return r;
+    }
+
+private:
+    /// The outcome of a return: the principal stresses, the plastic strain of its shear
+    /// surfaces, and whether it was plastic in shear and in tension (a positive multiplier).
+    struct Return {
+        Vec3 x{}, eps{};
+        bool have = false, shear = false, tension = false;
+    };
+
+    template <bool Shortcut>
+    static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        // Elastic trial.
+        {
+            const real l = p.lambda * (de.xx + de.yy + de.zz);
+            s.xx += l + p.G2 * de.xx;
+            s.yy += l + p.G2 * de.yy;
+            s.zz += l + p.G2 * de.zz;
+            s.xy += p.G2 * de.xy;
+        }
+        // cleared only when set: most zones stay elastic (or plastic) step after step, and
+        // an unchanged state line is not written back
+        if ((st.flags & (shear_now | tension_now)) != 0) st.flags &= static_cast<std::uint8_t>(~(shear_now | tension_now));
+        const Principal pr = principal(s);
+        const Vec3& sig = pr.sig;
+        const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
+        const bool viol_s = -sig[0] + p.nphi * sig[2] - p.kc > tol;
+        const bool viol_t = p.has_t && sig[2] - p.st_cut > tol;
+        if (!viol_s && !viol_t) return;  // elastic: the common case of a zone below yield
+        plastic<Shortcut>(p, st, s, pr, tol, viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
+    }
+
+    // The return of a trial that violates a surface, its flags, and the stress back in x-y.
+    // Kept out of line: inlined into the zone loop it would make every elastic zone pay
+    // for the registers it needs.
+    template <bool Shortcut>
+    [[gnu::noinline]] static void plastic(const prepared& c, state& st, SymTensor& s, const Principal& pr, real tol,
+                        bool tension_first) noexcept {
+        const Vec3& sig = pr.sig;
+        const real nphi = c.nphi, kc = c.kc, t = c.st_cut;
+        if constexpr (Shortcut) {
+            Vec3 x;
+            real gamma = 0;
+            if (!tension_first && fast_shear(c, sig, -sig[0] + nphi * sig[2] - kc, x, gamma)) {
+                st.flags |= shear_now | shear_past;
+                st.plastic_shear += gamma;
+                to_xy(pr, x, s);
+                return;
+            }
+        }
+        const std::array<real, 6> F{-sig[0] + nphi * sig[2] - kc, -sig[0] + nphi * sig[1] - kc,
+                                    -sig[1] + nphi * sig[2] - kc, sig[2] - t, sig[1] - t, sig[0] - t};
+        Return r;
+        if (!(Shortcut && shortcut(c, sig, F, tol, tension_first, r))) r = ordered_return(c, sig, F, tol, tension_first);
+        if (!r.have) return;  // nothing solvable (cannot happen for valid params)
+        if (r.shear) {
+            st.flags |= shear_now | shear_past;
+            st.plastic_shear += deviatoric_norm(r.eps);
+        }
+        if (r.tension) st.flags |= tension_now | tension_past;
+
+        to_xy(pr, r.x, s);
+    }
+
+    // Back to x-y from returned principal stresses x: the principal directions are kept.
+    static void to_xy(const Principal& pr, const Vec3& x, SymTensor& s) noexcept {
+        const real cos2 = pr.rad > 0 ? pr.hd / pr.rad : 1, sin2 = pr.rad > 0 ? s.xy / pr.rad : 0;
+        const real lo = pr.kz == 0 ? x[1] : x[0], hi = pr.kz == 2 ? x[1] : x[2];
+        const real c2 = (lo + hi) / 2, r2 = (hi - lo) / 2;
+        s.xx = c2 + r2 * cos2;
+        s.yy = c2 - r2 * cos2;
+        s.xy = r2 * sin2;
+        s.zz = pr.kz == 2 ? x[2] : pr.kz == 1 ? x[1] : x[0];
+    }
+
+    // The shear returns of nearly every yielding zone, without a search: onto S13 when
+    // that keeps the principal order, else onto the edge the order breaks towards (s2
+    // past s3: S12, s1 past s2: S23). Taken only when plainly admissible (multipliers
+    // >= 0, the order kept, below the cut-off): then every other surface lies below the
+    // active ones, and the return is the one FLAC's order finds. False: the search decides.
+    static bool fast_shear(const prepared& c, const Vec3& sig, real f13, Vec3& x, real& gamma) noexcept {
+        const System& y = c.sys[0];
+        if (!y.active) return false;
+        const real lam = f13 * y.inv[0][0];
+        for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - lam * y.dm[0][i];
+        const Vec3& m0 = c.surf[S13].m;
+        if (x[0] <= x[1] && x[1] <= x[2]) {
+            gamma = deviatoric_norm({lam * m0[0], lam * m0[1], lam * m0[2]});
+            return lam >= 0 && x[2] <= c.st_cut;
+        }
+        const bool up = x[1] > x[2];
+        const System& e = c.sys[up ? 2 : 1];
+        if (!e.active) return false;
+        const real f1 = up ? -sig[0] + c.nphi * sig[1] - c.kc : -sig[1] + c.nphi * sig[2] - c.kc;
+        const real l0 = e.inv[0][0] * f13 + e.inv[0][1] * f1, l1 = e.inv[1][0] * f13 + e.inv[1][1] * f1;
+        for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - l0 * e.dm[0][i] - l1 * e.dm[1][i];
+        const Vec3& m1 = e.ms[1];
+        gamma = deviatoric_norm({l0 * m0[0] + l1 * m1[0], l0 * m0[1] + l1 * m1[1], l0 * m0[2] + l1 * m1[2]});
+        return l0 >= 0 && l1 >= 0 && (up ? x[0] <= x[1] : x[1] <= x[2]) && std::max(x[0], x[2]) <= c.st_cut;
+    }
+
+    [[nodiscard]] static real dot(const Vec3& a, const Vec3& b) noexcept {
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    }
+    // D m = a2 (sum m) 1 + (a1 - a2) m, the stress of a unit plastic multiplier.
+    [[nodiscard]] static Vec3 flow_stress(const prepared& c, int k) noexcept {
+        const Vec3& m = c.surf[static_cast<std::size_t>(k)].m;
+        const real sm = m[0] + m[1] + m[2], d = c.a1 - c.lambda;
+        return {c.lambda * sm + d * m[0], c.lambda * sm + d * m[1], c.lambda * sm + d * m[2]};
+    }
+    // FLAC's plastic shear measure of a plastic strain: sqrt(1/2 sum_i (e_i - e_m)^2).
+    [[nodiscard]] static real deviatoric_norm(const Vec3& e) noexcept {
+        const real m = (e[0] + e[1] + e[2]) / 3;
+        const real d0 = e[0] - m, d1 = e[1] - m, d2 = e[2] - m;
+        return std::sqrt((d0 * d0 + d1 * d1 + d2 * d2) / 2);
+    }
+    // The system of a set of surfaces (-1 terminated), inverted column by column with
+    // the same elimination (and the same singularity test) as a return past FLAC's order.
+    [[nodiscard]] static System system(const prepared& c, const std::array<int, 3>& set) noexcept {
+        System y;
+        while (y.n < 3 && set[static_cast<std::size_t>(y.n)] >= 0) ++y.n;
+        bool usable = true;
+        for (int j = 0; j < y.n; ++j) {
+            const int k = set[static_cast<std::size_t>(j)];
+            y.idx[static_cast<std::size_t>(j)] = k;
+            y.dm[static_cast<std::size_t>(j)] = flow_stress(c, k);
+            if (c.surf[static_cast<std::size_t>(k)].is_shear) {
+                y.ms[static_cast<std::size_t>(j)] = c.surf[static_cast<std::size_t>(k)].m;
+                y.shear |= 1u << j;
+            }
+            if (!c.has_t && k >= T3) usable = false;
+        }
+        bool solvable = true;
+        for (int col = 0; col < y.n && solvable; ++col) {
+            real A[3][3] = {}, b[3] = {}, x[3] = {};
+            for (int i = 0; i < y.n; ++i)
+                for (int j = 0; j < y.n; ++j)
+                    A[i][j] = dot(c.surf[static_cast<std::size_t>(y.idx[static_cast<std::size_t>(i)])].n,
+                                  y.dm[static_cast<std::size_t>(j)]);
+            b[col] = 1;
+            solvable = solve(A, b, x, y.n, c.a1);
+            for (int j = 0; j < y.n; ++j) y.inv[static_cast<std::size_t>(j)][static_cast<std::size_t>(col)] = x[j];
+        }
+        y.active = usable && solvable;
+        return y;
+    }
+
+    // The largest breach of a returned stress x: of the principal order and of every surface.
+    [[nodiscard]] static real breach(const prepared& c, const Vec3& x) noexcept {
+        const real nphi = c.nphi, kc = c.kc;
+        real bad = std::max(x[0] - x[1], x[1] - x[2]);
+        bad = std::max(bad, -x[0] + nphi * x[2] - kc);  // S13
+        bad = std::max(bad, -x[0] + nphi * x[1] - kc);  // S12
+        bad = std::max(bad, -x[1] + nphi * x[2] - kc);  // S23
+        if (c.has_t) bad = std::max(bad, std::max({x[2], x[1], x[0]}) - c.st_cut);
+        return bad;
+    }
+
+    // The return of N surfaces with multipliers lam into t; returns its largest breach
+    // (negative multiplier, principal order, any surface).
+    template <int N>
+    static real combine(const prepared& c, const Vec3& sig, const Vec3* dm, const Vec3* ms, unsigned shear,
+                        const real* lam, Return& t) noexcept {
+        t = Return{sig, {0, 0, 0}, true, false, false};
+        real bad = 0;
+        for (int j = 0; j < N; ++j) {
+            bad = std::max(bad, -lam[j] * c.a1);
+            for (std::size_t i = 0; i < 3; ++i) {
+                t.x[i] -= lam[j] * dm[j][i];
+                t.eps[i] += lam[j] * ms[j][i];
+            }
+            if (lam[j] > 0) (((shear >> j) & 1u) != 0 ? t.shear : t.tension) = true;
+        }
+        return std::max(bad, breach(c, t.x));
+    }
+    // The return onto a system's surfaces: lambda = A^-1 F(trial).
+    template <int N>
+    static real candidate(const prepared& c, const System& y, const Vec3& sig, const std::array<real, 6>& F,
+                          Return& t) noexcept {
+        real lam[N] = {};
+        for (std::size_t j = 0; j < N; ++j)
+            for (std::size_t i = 0; i < N; ++i) lam[j] += y.inv[j][i] * F[static_cast<std::size_t>(y.idx[i])];
+        return combine<N>(c, sig, y.dm.data(), y.ms.data(), y.shear, lam, t);
+    }
+
+    // Where nearly every yielding zone ends, in two tries: the single surface FLAC tries
+    // first (S13, or T3 when tension comes first), and if that return is not admissible,
+    // the edge or corner its largest breach points to (s2 > s3: S12, s1 > s2: S23, past
+    // the cut-off: S13 + T3; from T3, shear violated: S13 + T3, else T3 + T2). An
+    // admissible return is unique (for psi <= phi the system is a P-matrix), so this
+    // finds the one FLAC's order would; false when it is not admissible (then the
+    // ordered search decides).
+    static bool shortcut(const prepared& c, const Vec3& sig, const std::array<real, 6>& F, real tol,
+                         bool tension_first, Return& r) noexcept {
+        const real ok = 1e3 * tol;
+        const System& y0 = c.sys[tension_first ? 6 : 0];
+        if (!y0.active) return false;
+        if (candidate<1>(c, y0, sig, F, r) <= ok) return true;
+        const Vec3& x = r.x;
+        const real up = x[1] - x[2], down = x[0] - x[1];
+        std::size_t q = 0;
+        if (tension_first) {
+            q = -x[0] + c.nphi * x[2] - c.kc >= up ? 3 : 7;
+        } else {
+            const real ten = c.has_t ? x[2] - c.st_cut : -std::numeric_limits<real>::infinity();
+            q = ten > std::max(up, down) ? 3 : up > down ? 2 : 1;
+        }
+        const System& y1 = c.sys[q];
+        return y1.active && candidate<2>(c, y1, sig, F, r) <= ok;
+    }
+
+    // FLAC's returns in its order by their inverted systems; past them (near the apex,
+    // where every surface meets) every pair and triple of surfaces by elimination. The
+    // first admissible return wins, else the least inadmissible one.
+    [[nodiscard]] static Return ordered_return(const prepared& c, const Vec3& sig, const std::array<real, 6>& F,
+                                               real tol, bool tension_first) noexcept {
+        const real ok = 1e3 * tol;
+        Return r{sig, {0, 0, 0}, false, false, false}, t;
+        real best_bad = std::numeric_limits<real>::infinity();
+        auto keep = [&](real bad) {
+            if (bad < best_bad) {
+                best_bad = bad;
+                r = t;
+            }
+            return bad <= ok;
+        };
+        for (const int q : tension_first ? tension_order : shear_order) {
+            const System& y = c.sys[static_cast<std::size_t>(q)];
+            if (!y.active) continue;
+            const real bad = y.n == 1   ? candidate<1>(c, y, sig, F, t)
+                             : y.n == 2 ? candidate<2>(c, y, sig, F, t)
+                                        : candidate<3>(c, y, sig, F, t);
+            if (keep(bad)) return r;
+        }
+        static constexpr std::array<std::array<int, 3>, 35> rest = [] {
+            std::array<std::array<int, 3>, 35> q{};
+            std::size_t n = 0;
+            for (int i = 0; i < 6; ++i)
+                for (int j = i + 1; j < 6; ++j) q[n++] = {i, j, -1};
+            for (int i = 0; i < 6; ++i)
+                for (int j = i + 1; j < 6; ++j)
+                    for (int k = j + 1; k < 6; ++k) q[n++] = {i, j, k};
+            return q;
+        }();
+        for (const auto& set : rest) {
+            const int n = set[2] < 0 ? 2 : 3;
+            bool usable = true;
+            Vec3 dm[3]{}, ms[3]{};
+            unsigned shear = 0;
+            real A[3][3] = {}, b[3] = {}, lam[3] = {};
+            for (int j = 0; j < n; ++j) {
+                const int k = set[static_cast<std::size_t>(j)];
+                if (!c.has_t && k >= T3) usable = false;
+                dm[j] = flow_stress(c, k);
+                if (k < T3) {
+                    ms[j] = c.surf[static_cast<std::size_t>(k)].m;
+                    shear |= 1u << j;
+                }
+            }
+            if (!usable) continue;
+            for (int i = 0; i < n; ++i) {
+                const Vec3& ni = c.surf[static_cast<std::size_t>(set[static_cast<std::size_t>(i)])].n;
+                b[i] = F[static_cast<std::size_t>(set[static_cast<std::size_t>(i)])];
+                for (int j = 0; j < n; ++j) A[i][j] = dot(ni, dm[j]);
+            }
+            if (!solve(A, b, lam, n, c.a1)) continue;
+            const real bad =
+                n == 2 ? combine<2>(c, sig, dm, ms, shear, lam, t) : combine<3>(c, sig, dm, ms, shear, lam, t);
+            if (keep(bad)) return r;
+        }
+        return r;
+    }
 
     // Gaussian elimination with partial pivoting on n <= 3; false if singular.
     static bool solve(real (&A)[3][3], real (&b)[3], real (&x)[3], int n, real modulus) noexcept {

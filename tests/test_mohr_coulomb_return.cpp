@@ -1,0 +1,113 @@
+// fdm::MohrCoulomb's fast paths against their references, on random states: the
+// closed-form principal stresses against Eigen's eigen-decomposition, and update()
+// (closed-form returns chosen without a search) against update_ordered() (every
+// return tried in FLAC's order), for Tresca, frictional, dilatant, cut-off and
+// apex-at-the-origin materials. Every case prints its measured figures.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include "dfcouple/fdm/elastic.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
+
+using namespace dfcouple;
+using fdm::MohrCoulomb;
+
+TEST_CASE("Mohr-Coulomb: the closed-form principal stresses are Eigen's eigenvalues", "[fdm][mc]") {
+    std::mt19937_64 rng(13);
+    std::uniform_real_distribution<real> u(-1, 1);
+    real worst = 0;
+    int zz_rank[3] = {0, 0, 0};
+    for (int i = 0; i < 20000; ++i) {
+        const real scale = std::pow(10.0, 6 * (u(rng) + 1) - 3);  // 1e-3 .. 1e9 Pa
+        SymTensor s{scale * u(rng), scale * u(rng), scale * u(rng), scale * u(rng)};
+        if (i % 4 == 0) s.zz = s.xx;  // ties of zz with an in-plane stress
+        if (i % 8 == 1) s.xy = 0;
+        const MohrCoulomb::Principal p = MohrCoulomb::principal(s);
+        Eigen::Matrix3d m;
+        m << s.xx, s.xy, 0, s.xy, s.yy, 0, 0, 0, s.zz;
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m, Eigen::EigenvaluesOnly);
+        const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+        const real big = ev.cwiseAbs().maxCoeff();
+        REQUIRE(p.sig[0] <= p.sig[1]);
+        REQUIRE(p.sig[1] <= p.sig[2]);
+        for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(p.sig[static_cast<std::size_t>(k)] - ev[k]) / big);
+        ++zz_rank[p.kz];
+    }
+    std::printf("MC principal stresses vs Eigen: 20000 states, max difference %.2e of the largest, zz ranked "
+                "1st/2nd/3rd %d/%d/%d times\n",
+                worst, zz_rank[0], zz_rank[1], zz_rank[2]);
+    CHECK(worst <= 1e-12);
+    CHECK(std::min({zz_rank[0], zz_rank[1], zz_rank[2]}) > 1000);
+}
+
+TEST_CASE("Mohr-Coulomb: the shortcut returns are FLAC's ordered search", "[fdm][mc]") {
+    struct Case {
+        const char* name;
+        MohrCoulomb::params p;
+    };
+    const real inf = std::numeric_limits<real>::infinity();
+    const Case cases[] = {
+        {"Tresca c = 20 kPa", {.E = 4e6, .nu = 0.4, .cohesion = 20e3, .friction = 0}},
+        {"phi = 30, psi = 0", {.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30}},
+        {"phi = 30, psi = 10", {.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .dilation = 10}},
+        {"phi = psi = 20", {.E = 1e8, .nu = 0.25, .cohesion = 5e3, .friction = 20, .dilation = 20}},
+        {"phi = 30, sigma_t = 2 kPa", {.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .tension = 2e3}},
+        {"c = 0, phi = 10 (apex at 0)", {.E = 1e8, .nu = 0.3, .cohesion = 0, .friction = 10, .tension = inf}},
+    };
+    std::mt19937_64 rng(2024);
+    std::uniform_real_distribution<real> u(-1, 1);
+    for (const Case& k : cases) {
+        MohrCoulomb::validate(k.p);
+        const MohrCoulomb::prepared prep = MohrCoulomb::prepare(k.p);
+        const real c = k.p.cohesion, G = k.p.shear();
+        real worst = 0, worst_gamma = 0;
+        int plastic = 0, tension = 0, edge = 0, flags_differ = 0;
+        const int n = 20000;
+        for (int i = 0; i < n; ++i) {
+            // a mean stress from tension (near the apex) to deep compression, a deviator
+            // up to a few strengths, and a strain increment up to a few yield strains
+            const real p = 100e3 * (u(rng) + 0.9), q = (2 * c + 0.5 * std::abs(p)) * (u(rng) + 1);
+            SymTensor s{-p + q * u(rng), -p + q * u(rng), -p + q * u(rng), q * u(rng)};
+            if (i % 3 == 0) s.zz = s.xx;  // plane strain at rest: sigma_zz = sigma_xx, the s2 = s3 edge
+            const real e = (2 * c + 0.5 * std::abs(p) + 1e3) / G;
+            const SymTensor de{e * u(rng), e * u(rng), i % 2 ? 0 : e * u(rng), e * u(rng)};
+            MohrCoulomb::state a, b;
+            a.flags = b.flags = MohrCoulomb::shear_past;
+            SymTensor sa = s, sb = s;
+            MohrCoulomb::update(prep, a, sa, de);
+            MohrCoulomb::update_ordered(prep, b, sb, de);
+            // relative to the trial stress: the scale of the round-off (at the apex the
+            // returned stress is zero)
+            SymTensor tr = s;
+            fdm::Elastic::state none;
+            fdm::Elastic::update(fdm::Elastic::params{k.p.E, k.p.nu}, none, tr, de);
+            const real big = std::max({std::abs(tr.xx), std::abs(tr.yy), std::abs(tr.zz), std::abs(tr.xy), c});
+            worst = std::max({worst, std::abs(sa.xx - sb.xx) / big, std::abs(sa.yy - sb.yy) / big,
+                              std::abs(sa.zz - sb.zz) / big, std::abs(sa.xy - sb.xy) / big});
+            if (b.plastic_shear > 0)
+                worst_gamma = std::max(worst_gamma, std::abs(a.plastic_shear - b.plastic_shear) / b.plastic_shear);
+            flags_differ += a.flags != b.flags;
+            plastic += !b.elastic();
+            tension += b.tension();
+            const MohrCoulomb::Principal pb = MohrCoulomb::principal(sb);
+            edge += b.shear() && (std::abs(pb.sig[1] - pb.sig[2]) <= 1e-9 * big ||
+                                  std::abs(pb.sig[0] - pb.sig[1]) <= 1e-9 * big);
+        }
+        std::printf("MC shortcut vs ordered search, %s: %d states, plastic %d (tension %d, on an edge %d), max "
+                    "stress difference %.2e of the largest, plastic shear %.2e, flags differ %d\n",
+                    k.name, n, plastic, tension, edge, worst, worst_gamma, flags_differ);
+        CHECK(worst <= 1e-12);
+        CHECK(worst_gamma <= 1e-12);
+        CHECK(flags_differ == 0);
+        CHECK(plastic > n / 4);
+        CHECK(edge > n / 50);
+        if (std::isfinite(prep.st_cut)) CHECK(tension > n / 100);
+    }
+}
