@@ -163,6 +163,7 @@ public:
         real G2 = 0, lambda = 0;  ///< 2G and K - 2G/3: the elastic trial
         real a1 = 0;              ///< K + 4G/3
         real nphi = 1, kc = 0, cohesion = 0;
+        real gam13 = 0;  ///< FLAC's plastic shear of a unit multiplier on S13
         real st_cut = 0;  ///< the tension cut-off in effect (infinity: none)
         bool has_t = false;
         real aP = 0, sP = 0;  ///< FLAC's bisector h between shear and tension
@@ -193,6 +194,7 @@ public:
             {{1, 0, 0}, {1, 0, 0}, c.st_cut, false},       // T1
         }};
         for (std::size_t q = 0; q < flac_sets.size(); ++q) c.sys[q] = system(c, flac_sets[q]);
+        c.gam13 = deviatoric_norm(c.surf[S13].m);
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
@@ -270,9 +272,14 @@ private:
         if constexpr (Shortcut) {
             Vec3 x;
             real gamma = 0;
-            if (!tension_first && fast_shear(c, sig, -sig[0] + nphi * sig[2] - kc, x, gamma)) {
-                st.flags |= shear_now | shear_past;
-                st.plastic_shear += gamma;
+            bool sh = true, te = false;
+            const real f13 = -sig[0] + nphi * sig[2] - kc;
+            if (tension_first ? fast_tension(c, sig, f13, x, gamma, sh, te) : fast_shear(c, sig, f13, x, gamma)) {
+                if (sh) {
+                    st.flags |= shear_now | shear_past;
+                    st.plastic_shear += gamma;
+                }
+                if (te) st.flags |= tension_now | tension_past;
                 to_xy(pr, x, s);
                 return;
             }
@@ -312,9 +319,8 @@ private:
         if (!y.active) return false;
         const real lam = f13 * y.inv[0][0];
         for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - lam * y.dm[0][i];
-        const Vec3& m0 = c.surf[S13].m;
         if (x[0] <= x[1] && x[1] <= x[2]) {
-            gamma = deviatoric_norm({lam * m0[0], lam * m0[1], lam * m0[2]});
+            gamma = lam * c.gam13;
             return lam >= 0 && x[2] <= c.st_cut;
         }
         const bool up = x[1] > x[2];
@@ -323,7 +329,7 @@ private:
         const real f1 = up ? -sig[0] + c.nphi * sig[1] - c.kc : -sig[1] + c.nphi * sig[2] - c.kc;
         const real l0 = e.inv[0][0] * f13 + e.inv[0][1] * f1, l1 = e.inv[1][0] * f13 + e.inv[1][1] * f1;
         for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - l0 * e.dm[0][i] - l1 * e.dm[1][i];
-        const Vec3& m1 = e.ms[1];
+        const Vec3 &m0 = e.ms[0], &m1 = e.ms[1];
         gamma = deviatoric_norm({l0 * m0[0] + l1 * m1[0], l0 * m0[1] + l1 * m1[1], l0 * m0[2] + l1 * m1[2]});
         return l0 >= 0 && l1 >= 0 && (up ? x[0] <= x[1] : x[1] <= x[2]) && std::max(x[0], x[2]) <= c.st_cut;
     }
@@ -337,11 +343,11 @@ private:
         const real sm = m[0] + m[1] + m[2], d = c.a1 - c.lambda;
         return {c.lambda * sm + d * m[0], c.lambda * sm + d * m[1], c.lambda * sm + d * m[2]};
     }
-    // FLAC's plastic shear measure of a plastic strain: sqrt(1/2 sum_i (e_i - e_m)^2).
+    // FLAC's plastic shear measure of a plastic strain, sqrt(1/2 sum_i (e_i - e_m)^2),
+    // as sqrt(1/6 sum_i<j (e_i - e_j)^2): the same, without the division by 3.
     [[nodiscard]] static real deviatoric_norm(const Vec3& e) noexcept {
-        const real m = (e[0] + e[1] + e[2]) / 3;
-        const real d0 = e[0] - m, d1 = e[1] - m, d2 = e[2] - m;
-        return std::sqrt((d0 * d0 + d1 * d1 + d2 * d2) / 2);
+        const real d01 = e[0] - e[1], d12 = e[1] - e[2], d20 = e[2] - e[0];
+        return std::sqrt((d01 * d01 + d12 * d12 + d20 * d20) * (real(1) / 6));
     }
     // The system of a set of surfaces (-1 terminated), inverted column by column with
     // the same elimination (and the same singularity test) as a return past FLAC's order.
@@ -436,6 +442,31 @@ private:
         }
         const System& y1 = c.sys[q];
         return y1.active && candidate<2>(c, y1, sig, F, r) <= ok;
+    }
+
+    // The same for a trial that goes to the cut-off first: onto T3, else (shear then
+    // violated) onto the corner with S13, the end of nearly every such trial near the
+    // apex. Taken only when plainly admissible; false: the search decides.
+    static bool fast_tension(const prepared& c, const Vec3& sig, real f13, Vec3& x, real& gamma, bool& sh,
+                             bool& te) noexcept {
+        const System& y = c.sys[6];
+        if (!y.active) return false;
+        const real ft = sig[2] - c.st_cut;
+        const real lam = ft * y.inv[0][0];
+        for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - lam * y.dm[0][i];
+        if (x[0] <= x[1] && x[1] <= x[2] && -x[0] + c.nphi * x[2] - c.kc <= 0) {
+            sh = false;
+            te = lam > 0;
+            return lam >= 0;
+        }
+        const System& e = c.sys[3];  // S13 + T3
+        if (!e.active) return false;
+        const real l0 = e.inv[0][0] * f13 + e.inv[0][1] * ft, l1 = e.inv[1][0] * f13 + e.inv[1][1] * ft;
+        for (std::size_t i = 0; i < 3; ++i) x[i] = sig[i] - l0 * e.dm[0][i] - l1 * e.dm[1][i];
+        gamma = l0 * c.gam13;
+        sh = l0 > 0;
+        te = l1 > 0;
+        return l0 >= 0 && l1 >= 0 && x[0] <= x[1] && x[1] <= x[2];
     }
 
     // FLAC's returns in its order by their inverted systems; past them (near the apex,
