@@ -300,12 +300,14 @@ private:
 
     // Back to x-y from returned principal stresses x: the principal directions are kept.
     static void to_xy(const Principal& pr, const Vec3& x, SymTensor& s) noexcept {
-        const real cos2 = pr.rad > 0 ? pr.hd / pr.rad : 1, sin2 = pr.rad > 0 ? s.xy / pr.rad : 0;
         const real lo = pr.kz == 0 ? x[1] : x[0], hi = pr.kz == 2 ? x[1] : x[2];
         const real c2 = (lo + hi) / 2, r2 = (hi - lo) / 2;
-        s.xx = c2 + r2 * cos2;
-        s.yy = c2 - r2 * cos2;
-        s.xy = r2 * sin2;
+        // the new radius over the trial's scales (hd, xy): one division (it shares the
+        // divider with the square roots)
+        const real k = pr.rad > 0 ? r2 / pr.rad : 0;
+        s.xx = pr.rad > 0 ? c2 + k * pr.hd : c2 + r2;
+        s.yy = pr.rad > 0 ? c2 - k * pr.hd : c2 - r2;
+        s.xy = k * s.xy;
         s.zz = pr.kz == 2 ? x[2] : pr.kz == 1 ? x[1] : x[0];
     }
 
