@@ -274,7 +274,8 @@ private:
             real gamma = 0;
             bool sh = true, te = false;
             const real f13 = -sig[0] + nphi * sig[2] - kc;
-            if (tension_first ? fast_tension(c, sig, f13, x, gamma, sh, te) : fast_shear(c, sig, f13, x, gamma)) {
+            if (tension_first ? fast_tension(c, sig, f13, 1e3 * tol, x, gamma, sh, te)
+                              : fast_shear(c, sig, f13, x, gamma)) {
                 if (sh) {
                     st.flags |= shear_now | shear_past;
                     st.plastic_shear += gamma;
@@ -449,7 +450,7 @@ private:
     // The same for a trial that goes to the cut-off first: onto T3, else (shear then
     // violated) onto the corner with S13, the end of nearly every such trial near the
     // apex. Taken only when plainly admissible; false: the search decides.
-    static bool fast_tension(const prepared& c, const Vec3& sig, real f13, Vec3& x, real& gamma, bool& sh,
+    static bool fast_tension(const prepared& c, const Vec3& sig, real f13, real ok, Vec3& x, real& gamma, bool& sh,
                              bool& te) noexcept {
         const System& y = c.sys[6];
         if (!y.active) return false;
@@ -468,7 +469,9 @@ private:
         gamma = l0 * c.gam13;
         sh = l0 > 0;
         te = l1 > 0;
-        return l0 >= 0 && l1 >= 0 && x[0] <= x[1] && x[1] <= x[2];
+        // judged as the search does: here s2 often equals s3 up to round-off (sigma_zz =
+        // sigma_xx at rest in plane strain), which the strict order test would refuse
+        return std::max({-l0 * c.a1, -l1 * c.a1, breach(c, x)}) <= ok;
     }
 
     // FLAC's returns in its order by their inverted systems; past them (near the apex,
