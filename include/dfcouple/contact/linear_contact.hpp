@@ -1,6 +1,8 @@
 #pragma once
-// The linear contact law (seed Eqs. 2, 8-14): a normal spring with an optional normal
-// dashpot, an incremental shear spring, and a Coulomb limit mu |F_n|. The DEM's linear
+// The linear contact law (seed Eqs. 1-2, 8-12): a normal spring F_n = k_n U^n (Eq. 2)
+// with an optional normal dashpot, an incremental shear spring (Eqs. 8-11), and a Coulomb
+// limit mu |F_n| (Eq. 12); it returns F^[C] (Eq. 1). The domain applies -F^[C] and its
+// moment to the particle (Eqs. 13-14: dem/force_sink.hpp, testing/disc_wall.hpp). The DEM's linear
 // law and the particle-wall law of the coupler's tests; contact/ holds the laws that
 // both the reference DEM and the coupling harnesses include (it includes core/ only).
 #include <cmath>

@@ -5,8 +5,9 @@
 // chunk of the pair list, into a band buffer for the bodies beyond the chunk's own.
 //
 // Every contact, pebble-pebble or pebble-wall, acts through contact() or on_particle():
-// side 1 receives -F^[C] and side 2 +F^[C] at the same point, so action-reaction and
-// moment balance hold by construction (a wall, side 2, records +F^[C] itself).
+// side 1 receives -F^[C] and the moment -(x^[C] - x^[B]) x F^[C] (seed Eqs. 13-14), side 2
+// +F^[C] at the same point, so action-reaction and moment balance hold by construction
+// (a wall, side 2, records +F^[C] itself).
 #include <cstddef>
 #include <limits>
 

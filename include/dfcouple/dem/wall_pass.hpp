@@ -80,9 +80,13 @@ public:
                 const real xi = h.geometry.xi;
                 const Vec2 arm = h.geometry.point - P.bodies.x[b];
                 ContactKinematics ck;
-                ck.overlap = h.geometry.overlap;
-                ck.normal = h.geometry.normal;
-                ck.velocity = ((1 - xi) * wk.va + xi * wk.vb) - P.point_velocity(b, arm);  // seed Eq. 5
+                ck.overlap = h.geometry.overlap;  // U^n of seed Eq. 2
+                ck.normal = h.geometry.normal;    // n_i of seed Eq. 2, pebble -> wall
+                // seed Eq. 3: V = the wall point's velocity by the shape functions at xi
+                // (Eq. 5) minus the pebble's surface point (Eq. 4)
+                ck.velocity = ((1 - xi) * wk.va + xi * wk.vb) - P.point_velocity(b, arm);
+                // seed Eq. 8's increment, from the displacements since the last pass (Eq. 5 on
+                // the wall's end-point displacements), so a wall moved between passes counts
                 ck.displacement = ((1 - xi) * (wk.a - wl.a) + xi * (wk.b - wl.b)) - P.point_displacement(b, arm);
                 ck.mass = P.bodies.mass[b];
                 ck.radius = r;
@@ -102,8 +106,8 @@ public:
                     const real frac = onset_fraction(ck.overlap, ck, P.last_dt);
                     if (frac != 0) f += frac * jump_force<Law>(law, law_state{}, ck);
                 }
-                out.on_particle(b, arm, f);
-                W.contacts[c.wall].push_back({h.geometry.point, f});
+                out.on_particle(b, arm, f);                          // seed Eqs. 13-14 on the pebble
+                W.contacts[c.wall].push_back({h.geometry.point, f});  // +F^[C] on the wall, for the split
                 const real kn = Law::normal_stiffness(law, ck);
                 W.stiffness[c.wall] += kn;
                 if (s.stiff) s.stiff[b].add(kn, shear_stiffness_of<Law>(law, ck), ck.normal, arm, 1);
