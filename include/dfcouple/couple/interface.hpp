@@ -1,8 +1,10 @@
 #pragma once
 // The interface elements between a discrete and a continuum domain: each pairs a
 // continuum boundary edge (nodes A-B) with one wall. Kinematics go continuum ->
-// discrete by a consistent map (the wall follows its nodes); loads go discrete ->
-// continuum by a conservative map (the Split policy).
+// discrete by a consistent map (the wall follows its nodes; the discrete domain moves
+// a wall point at xi with the shape functions of seed Eqs. 5-7, couple/shape.hpp);
+// loads go discrete -> continuum by a conservative map (the Split policy:
+// ShapeFunctionSplit, or OmegaSplit, seed Eqs. 15-23; couple/split.hpp).
 #include <algorithm>
 #include <array>
 #include <span>
@@ -63,7 +65,8 @@ public:
         }
     }
 
-    /// Continuum -> discrete: each wall takes its nodes' positions and velocities.
+    /// Continuum -> discrete: each wall takes its nodes' positions and velocities (the
+    /// nodal velocities of seed Eq. 5, which the wall interpolates at its contacts).
     template <ContinuumDomain C, DiscreteDomain D>
     void apply_kinematics(const C& c, D& d) const {
         using ctraits = continuum_traits<C>;
@@ -75,7 +78,8 @@ public:
     }
 
     /// Discrete -> continuum: adds weight x (nodal forces) of every wall into `nodal`
-    /// (indexed by continuum node). Returns weight x the sum of the scaled wall loads,
+    /// (indexed by continuum node): the seed's F_XA, F_YA, F_XB, F_YB (Eqs. 20-21) for
+    /// OmegaSplit. Returns weight x the sum of the scaled wall loads,
     /// which the nodal additions sum to (the conservation the Split guarantees).
     template <DiscreteDomain D, ContinuumDomain C>
     Vec2 accumulate_loads(const D& d, const C& c, std::span<Vec2> nodal, real weight) {

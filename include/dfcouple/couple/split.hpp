@@ -3,12 +3,16 @@
 // the edge nodes A and B. Both policies are conservative (the nodal forces sum to the
 // wall load); they differ in what else they keep:
 //  - ShapeFunctionSplit shares each contact force as N_A(xi) F, N_B(xi) F, the
-//    transpose of the velocity interpolation of seed Eq. 5: force, moment (contact
-//    points on the edge) and power are kept exactly, contact by contact.
+//    transpose of the velocity interpolation of seed Eq. 5 (the shape functions of
+//    Eqs. 6-7, taken at the projection xi): force, moment (contact points on the edge)
+//    and power are kept exactly, contact by contact.
 //  - OmegaSplit is the seed's moment-preserving split (Eqs. 15-23) of the wall's
-//    resultant force and moment about the edge centroid. It keeps force and moment;
-//    it keeps power only when the edge does not stretch or every contact force is
-//    parallel (docs/coupling.md derives the power error).
+//    resultant force and moment about the edge centroid: the force sums (Eqs. 15-16),
+//    the moment about the centroid C (Eq. 17), the shares F_A = Omega F,
+//    F_B = (1 - Omega) F (Eqs. 18-21), Eqs. 20-21 put into Eq. 17 (Eq. 22; the seed's
+//    "Eq. 23, 24 into Eq. 20" is a misprint) and solved for Omega (Eq. 23). It keeps
+//    force and moment; it keeps power only when the edge does not stretch or every
+//    contact force is parallel (docs/coupling.md derives the power error).
 // Each contact force is first scaled by the slice policy (plane or axisymmetric).
 #include <algorithm>
 #include <cmath>
@@ -37,7 +41,8 @@ struct SplitResult {
     real omega = 0.5;  ///< share of node A (OmegaSplit); 0.5 for degenerate cases
 };
 
-/// Resultant force and moment of the scaled contact forces about point o.
+/// Resultant force and moment of the scaled contact forces about point o: the F_X, F_Y
+/// and M of seed Eqs. 15-17 when o is the edge centroid C.
 struct WallResultant {
     Vec2 force = Vec2::Zero();
     real moment = 0;
@@ -72,8 +77,8 @@ struct ShapeFunctionSplit {
     }
 };
 
-/// The seed's moment-preserving split, F_A = Omega F, F_B = (1 - Omega) F with Omega
-/// from Eq. 23, plus defined answers where Eq. 23 fails:
+/// The seed's moment-preserving split, F_A = Omega F, F_B = (1 - Omega) F (Eqs. 20-21)
+/// with Omega from Eq. 23, plus defined answers where Eq. 23 fails:
 ///  - resultant parallel to the edge (|e x F| <= parallel_tol |e| |F|, which includes
 ///    F = 0, the pure couple): Omega cannot carry the moment, so each node gets F/2 and
 ///    the moment goes to a couple of nodal forces normal to the edge, -/+ (M/L) n;
@@ -110,7 +115,9 @@ struct OmegaSplit {
             r.fb = 0.5 * F + (M / L) * n;
             return r;
         }
-        // Eq. 23 with e = B - A: Omega = ((B - C) x F - M) / (e x F).
+        // Eq. 23 with e = B - A: Omega = ((B - C) x F - M) / (e x F). The seed's numerator
+        // M - F_Y (X_B - X_C) + F_X (Y_B - Y_C) is M - (B - C) x F and its denominator
+        // F_Y (X_A - X_B) - F_X (Y_A - Y_B) is (A - B) x F = -(e x F): the same ratio.
         const real omega = (cross(b - c, F) - M) / den;
         r.omega = omega;
         if (omega >= 0 && omega <= 1) {
