@@ -151,6 +151,14 @@ struct InterfaceWithoutLoads {
 static_assert(requirement::interface_lists_elements<InterfaceWithoutLoads>);
 static_assert(!requirement::interface_maps_loads<InterfaceWithoutLoads, testing::DiscWallDomain, testing::SpringNodes>);
 static_assert(!Interface<InterfaceWithoutLoads, testing::DiscWallDomain, testing::SpringNodes>);
+// an interface that sends loads by a consistent (interpolating) map is refused
+struct ConsistentLoads : EdgeWallInterface<> {
+    static constexpr Transfer load_map = Transfer::consistent;
+};
+static_assert(!requirement::interface_declares_transfers<ConsistentLoads>);
+static_assert(!Interface<ConsistentLoads, testing::DiscWallDomain, testing::SpringNodes>);
+static_assert(requirement::interface_declares_transfers<EdgeWallInterface<OmegaSplit>>);
+static_assert(ShapeFunctionSplit::keeps_power && !OmegaSplit::keeps_power);
 
 // --- ContactModel -----------------------------------------------------------
 static_assert(ContactModel<LinearContact>);

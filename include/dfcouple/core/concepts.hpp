@@ -35,6 +35,16 @@ struct WallKinematics {
     Vec2 va = Vec2::Zero(), vb = Vec2::Zero();
 };
 
+/// What a transfer across the interface keeps, part of its type (DESIGN: kinematics
+/// continuum -> discrete are consistent, loads discrete -> continuum conservative).
+///  - consistent: the transferred field is interpolated (a wall point moves with the
+///    shape functions of its edge's nodes); sums are not kept;
+///  - conservative: the transferred quantities' sums are kept (the nodal forces add up
+///    to the wall load, and their moment to its moment where the policy says so).
+/// Never send forces by a consistent map: the continuum would not receive the load the
+/// particles exert.
+enum class Transfer : unsigned char { consistent, conservative };
+
 /// One interface element: the continuum boundary edge from node_a to node_b, paired
 /// with one wall of the discrete domain.
 struct InterfaceElement {
@@ -217,6 +227,13 @@ concept ContinuumDomain =
     requirement::continuum_reports_critical_dt<C>;
 
 namespace requirement {
+/// The interface declares its two maps: kinematics_map (continuum -> discrete) must be
+/// consistent and load_map (discrete -> continuum) conservative.
+template <class I>
+concept interface_declares_transfers = requires {
+    { I::kinematics_map } -> std::convertible_to<Transfer>;
+    { I::load_map } -> std::convertible_to<Transfer>;
+} && I::kinematics_map == Transfer::consistent && I::load_map == Transfer::conservative;
 /// The element list: which nodes and wall each element pairs.
 template <class I>
 concept interface_lists_elements = requires(const I& i) {
@@ -235,7 +252,8 @@ concept interface_maps_loads = requires(I& i, const D& d, const C& c, std::span<
 
 /// The interface elements between a discrete domain D and a continuum domain C.
 template <class I, class D, class C>
-concept Interface = DiscreteDomain<D> && ContinuumDomain<C> && requirement::interface_lists_elements<I> &&
+concept Interface = DiscreteDomain<D> && ContinuumDomain<C> && requirement::interface_declares_transfers<I> &&
+                    requirement::interface_lists_elements<I> &&
                     requirement::interface_maps_kinematics<I, D, C> && requirement::interface_maps_loads<I, D, C>;
 
 /// A contact law as a policy: separate params and per-contact state, a noexcept hot

@@ -22,9 +22,15 @@ using SplitStats = std::array<std::size_t, 6>;
 
 template <class Split = ShapeFunctionSplit, class Slice = PlaneSlice>
 class EdgeWallInterface {
+    static_assert(Split::transfer == Transfer::conservative,
+                  "EdgeWallInterface: a load split must be conservative (its nodal forces sum to the wall load)");
+
 public:
     using split_type = Split;
     using slice_type = Slice;
+    /// The walls follow their nodes (interpolated); the loads keep their sums (the split's).
+    static constexpr Transfer kinematics_map = Transfer::consistent;
+    static constexpr Transfer load_map = Split::transfer;
 
     explicit EdgeWallInterface(Split split = {}, Slice slice = {}) : split_(split), slice_(slice) { slice_.validate(); }
 

@@ -14,6 +14,8 @@
 //    force and moment; it keeps power only when the edge does not stretch or every
 //    contact force is parallel (docs/coupling.md derives the power error).
 // Each contact force is first scaled by the slice policy (plane or axisymmetric).
+// A split declares what it keeps: `transfer` (Transfer::conservative for both) and
+// keeps_moment / keeps_power; the interface refuses a split that is not conservative.
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -61,6 +63,9 @@ template <class Slice>
 
 /// Each contact force shared by the edge's shape functions at its projection xi.
 struct ShapeFunctionSplit {
+    static constexpr Transfer transfer = Transfer::conservative;
+    static constexpr bool keeps_moment = true;  ///< contact by contact (points on the edge)
+    static constexpr bool keeps_power = true;   ///< the transpose of the velocity interpolation
     template <class Slice>
     [[nodiscard]] SplitResult operator()(const Vec2& a, const Vec2& b, std::span<const WallContact> contacts,
                                          const Slice& slice) const {
@@ -87,6 +92,9 @@ struct ShapeFunctionSplit {
 ///    normal couple (default: force and moment kept, no node pulls against the load
 ///    beyond the couple), keep Eq. 23 as printed, or throw.
 struct OmegaSplit {
+    static constexpr Transfer transfer = Transfer::conservative;
+    static constexpr bool keeps_moment = true;   ///< of the resultant about the edge centroid
+    static constexpr bool keeps_power = false;   ///< only for a rigid edge or parallel contact forces
     enum class outside { clamp_with_couple, keep, error };
     outside on_outside = outside::clamp_with_couple;
     real parallel_tol = 1e-9;
