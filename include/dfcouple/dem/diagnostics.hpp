@@ -16,6 +16,7 @@
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/bond_list.hpp"
 #include "dfcouple/dem/contact_list.hpp"
+#include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/law_traits.hpp"
 #include "dfcouple/dem/particles.hpp"
 #include "dfcouple/dem/walls.hpp"
@@ -75,12 +76,12 @@ struct DemView {
 /// Kinetic energy at the time of the last force pass: the stored velocities advanced by
 /// dt/2 with that pass's accelerations (damped, with a damping policy) (J).
 template <class Damping>
-[[nodiscard]] real kinetic_energy_at_pass(const Particles& P, const typename Damping::params& damp, real dt) noexcept {
+[[nodiscard]] real kinetic_energy_at_pass(const Particles& P, const Damping& damp, real dt) noexcept {
     real e = 0;
     for (std::size_t b = 0; b < P.bodies.size(); ++b) {
         Vec2 f = P.bodies.force[b];
         real t = P.bodies.torque[b];
-        if constexpr (Damping::enabled) Damping::apply(damp, f, t, P.bodies.v[b], P.bodies.omega[b]);
+        if constexpr (Damping::enabled) damp_body(damp, f, t, P.bodies.v[b], P.bodies.omega[b]);
         const Vec2 v = P.bodies.v[b] + (0.5 * dt / P.bodies.mass[b]) * f;
         const real w = P.bodies.omega[b] + 0.5 * dt * t / P.bodies.inertia[b];
         e += 0.5 * P.bodies.mass[b] * v.squaredNorm() + 0.5 * P.bodies.inertia[b] * w * w;

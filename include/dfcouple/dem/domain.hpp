@@ -82,13 +82,13 @@ public:
     using damping_type = Damping;
     using law_params = typename Law::params;
     using law_state = typename Law::state;
-    using damping_params = typename Damping::params;
+    using damping_params = Damping;  ///< the policy is its own parameters (core/damping.hpp)
     using Renumbering = dem::Renumbering;
 
     explicit Domain(law_params law, DomainOptions options = {}, damping_params damping = {})
         : law_(law), wall_law_(law), damp_(damping), opt_(options) {
         Law::validate(law_);
-        Damping::validate(damp_);
+        damp_.validate();
         require_positive("DomainOptions.thickness", opt_.thickness);
         require_finite("DomainOptions.gravity x", opt_.gravity.x());
         require_finite("DomainOptions.gravity y", opt_.gravity.y());

@@ -205,7 +205,7 @@ private:
     /// correction and the energy books, when either is on; Banded: the second body of a
     /// pair may lie in the sink's band (a thread's chunk; the first never does).
     template <bool Stiff, bool Extras, bool Banded>
-    static void discs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+    [[gnu::noinline]] static void discs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
                       const ForceSink& sink, EnergyAccounts& E) noexcept {
         // a copy of the sink that never escapes (open() gets `sink`): the flag stores
         // (bytes, which may alias anything) cannot then make the compiler reload its pointers

@@ -21,6 +21,7 @@
 
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/contact_list.hpp"
+#include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/energy_accounts.hpp"
 #include "dfcouple/dem/force_pass.hpp"
 #include "dfcouple/dem/particles.hpp"
@@ -39,7 +40,7 @@ struct IntegrationResult {
 template <class Damping>
 class Integrator {
 public:
-    using damping_params = typename Damping::params;
+    using damping_params = Damping;
 
     /// Advances every body by dt with the forces of the last pass. `discs`: every body is
     /// one disc at its centre and its pebble index is its own (no rotation of offsets).
@@ -140,7 +141,7 @@ private:
                        real dt, bool discs, real& ed, real& d2) noexcept {
         Vec2 f = h.force[b];
         real t = h.torque[b];
-        if constexpr (Damping::enabled) Damping::apply(damp, f, t, h.v[b], h.omega[b]);
+        if constexpr (Damping::enabled) damp_body(damp, f, t, h.v[b], h.omega[b]);
         const Vec2 inv = h.inverse[b];
         const Vec2 acc = inv.x() * f;
         const real alpha = inv.y() * t;

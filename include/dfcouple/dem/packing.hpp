@@ -221,7 +221,7 @@ struct Relaxer {
     real dt;
     Relaxer(const std::vector<Vec2>& poly, const std::vector<Vec2>& x, const std::vector<real>& r,
             const std::vector<Vec2>& v, real kn, real mu, const Vec2& gravity)
-        : d(LinearContact::params{kn, 0.5 * kn, mu, 0.3}, make_options(gravity), LocalDamping::params{0.7}) {
+        : d(LinearContact::params{kn, 0.5 * kn, mu, 0.3}, make_options(gravity), LocalDamping{0.7}) {
         for (std::size_t i = 0; i < poly.size(); ++i) d.add_wall(poly[i], poly[(i + 1) % poly.size()]);
         real mmin = std::numeric_limits<real>::infinity();
         for (std::size_t i = 0; i < x.size(); ++i) {
