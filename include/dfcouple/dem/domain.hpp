@@ -19,7 +19,6 @@
 //   stable_step.hpp     the critical step from the stiffness sums (rule: timestep.hpp)
 //   diagnostics.hpp     energies, momenta, contact statistics, the contact network
 //   renumber.hpp        bodies in bin order (sort_bodies)
-//   state.hpp           the binary state file (save / restore)
 //
 // - Shear increments come from the relative DISPLACEMENT of the contact points since
 //   the last force pass (a wall's own displacement included: the coupler holds walls
@@ -31,18 +30,21 @@
 //   DomainOptions::check_stable_step is false, and stops with an instability_error
 //   naming the body when the state turns non-finite, a body moves more than its radius
 //   in one step, or a pebble goes through a wall (tunnelling).
-// - save() / restore(): the whole state to a binary file; a restored run continues
+// - save() / restore(): the whole state to a binary file, or as the section
+//   "dem::Domain" of a larger one (core/state.hpp); a restored run continues
 //   bit-identically.
 // - Speed (docs/dem.md, "Where the time goes"): a fast path for bodies that are single
 //   discs at their centre, a compact pair list, and OpenMP (when built with it) over the
 //   pair pass and the body loop of integrate(): deterministic for a given thread count.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <numbers>
 #include <span>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -53,6 +55,8 @@
 #include "dfcouple/core/contact.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/geometry.hpp"
+#include "dfcouple/core/state.hpp"
+#include "dfcouple/core/type_name.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/dem/bodies.hpp"
@@ -68,7 +72,6 @@
 #include "dfcouple/dem/particles.hpp"
 #include "dfcouple/dem/renumber.hpp"
 #include "dfcouple/dem/stable_step.hpp"
-#include "dfcouple/dem/state.hpp"
 #include "dfcouple/dem/timestep.hpp"
 #include "dfcouple/dem/wall_pass.hpp"
 #include "dfcouple/dem/walls.hpp"
@@ -410,33 +413,46 @@ public:
     /// The intact bonds (sorted by pebble pair) with the forces of the last pass.
     [[nodiscard]] std::vector<BondInfo> bonds() const { return bonds_.infos(); }
 
-    // --- save / restore (state.hpp) -----------------------------------------------------
+    // --- save / restore (core/state.hpp) -------------------------------------------------
     /// Writes the whole state (parameters, bodies, pebbles, walls, contact lists with their
     /// history, bonds, energy accounts, time and counters) to a binary file.
     void save(const std::filesystem::path& path) const {
+        StateWriter w(path);
+        save(w);
+        w.close();
+    }
+    /// Writes the state as the section "dem::Domain" of a larger state file.
+    void save(StateWriter& w) const {
         static_assert(std::is_trivially_copyable_v<law_params> && std::is_trivially_copyable_v<law_state> &&
                           std::is_trivially_copyable_v<damping_params>,
                       "dem::Domain::save needs trivially copyable law parameters, law state and damping parameters");
-        detail::StateWriter w(path);
+        w.begin_section(state_section);
+        w.types(policy_types());
         w.value(state_version);
-        w.value(static_cast<std::uint64_t>(sizeof(law_params)));
-        w.value(static_cast<std::uint64_t>(sizeof(law_state)));
-        w.value(static_cast<std::uint64_t>(sizeof(damping_params)));
-        w.value(static_cast<std::uint64_t>(sizeof(PairContact<Law>)));
+        for (const std::uint64_t n : layout()) w.value(n);
         io(w, *this);
-        w.close();
+        w.end_section();
     }
     /// Replaces this domain's whole state by the one in the file (same Law and Damping
-    /// types, same build); io_error naming the path when the file does not fit.
+    /// types, same build); io_error naming the path (and both types) when the file does
+    /// not fit. The domain is unchanged when it throws.
     void restore(const std::filesystem::path& path) {
-        detail::StateReader r(path);
+        StateReader r(path);
+        restore(r);
+        r.end();
+    }
+    /// Reads the section "dem::Domain" of a larger state file (see restore(path)).
+    void restore(StateReader& r) {
+        r.section(state_section);
+        r.expect_types(policy_types());
         r.expect(state_version, "the format version");
-        r.expect(static_cast<std::uint64_t>(sizeof(law_params)), "sizeof(law params)");
-        r.expect(static_cast<std::uint64_t>(sizeof(law_state)), "sizeof(law state)");
-        r.expect(static_cast<std::uint64_t>(sizeof(damping_params)), "sizeof(damping params)");
-        r.expect(static_cast<std::uint64_t>(sizeof(PairContact<Law>)), "sizeof(pair contact)");
+        const char* what[] = {"sizeof(law params)", "sizeof(law state)", "sizeof(damping params)",
+                              "sizeof(pair contact)"};
+        const auto sizes = layout();
+        for (std::size_t k = 0; k < sizes.size(); ++k) r.expect(sizes[k], what[k]);
         Domain tmp(*this);
         io(r, tmp);
+        r.end_section();
         tmp.p_.update_discs();
         tmp.p_.update_inverse();
         tmp.c_.forget_span();  // the pair list is another one now
@@ -444,7 +460,15 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t state_version = 6;  // 6: the parts' members in the parts' order
+    static constexpr std::uint32_t state_version = 7;  // 7: a section of the core state file
+    static constexpr std::string_view state_section = "dem::Domain";
+    static constexpr std::array<StateType, 2> policy_types() noexcept {
+        return {{{"contact law", type_name<Law>()}, {"damping", type_name<Damping>()}}};
+    }
+    /// The sizes of the types whose bytes the state holds (a check of the build layout).
+    static constexpr std::array<std::uint64_t, 4> layout() noexcept {
+        return {sizeof(law_params), sizeof(law_state), sizeof(damping_params), sizeof(PairContact<Law>)};
+    }
 
     /// One list of the members, for writing (W = StateWriter, D = const Domain) and
     /// reading (StateReader, Domain). Scratch buffers (candidates, hits, new lists, the
@@ -460,8 +484,8 @@ private:
         s.vector(d.walls_.last);
         s.vector(d.walls_.at_build);
         s.vector(d.walls_.stiffness);
-        std::uint64_t nw = d.walls_.contacts.size();
-        s.value(nw);
+        std::size_t nw = d.walls_.contacts.size();
+        s.count(nw, sizeof(std::uint64_t));
         if constexpr (!std::is_const_v<D>) d.walls_.contacts.resize(static_cast<std::size_t>(nw));
         for (auto& c : d.walls_.contacts) s.vector(c);
         s.vector(d.stiff_);

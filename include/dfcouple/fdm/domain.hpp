@@ -46,7 +46,6 @@
 //   timestep.hpp             the critical time step rule
 //   materials.hpp            parameter sets, densities, the zones' material indices
 //   diagnostics.hpp          zone stress, centroid, kinetic energy, unbalanced ratio
-//   state.hpp                the binary state file (save / restore)
 //   node_field.hpp           a 2D nodal field as two arrays
 // It owns the arrays (nodes, zones, triangle stresses and states), the clock and the
 // modes, and checks its input; the parts touch only what it hands them.
@@ -68,6 +67,8 @@
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/state.hpp"
+#include "dfcouple/core/type_name.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/boundary.hpp"
 #include "dfcouple/fdm/boundary_conditions.hpp"
@@ -82,7 +83,6 @@
 #include "dfcouple/fdm/materials.hpp"
 #include "dfcouple/fdm/mesh.hpp"
 #include "dfcouple/fdm/node_field.hpp"
-#include "dfcouple/fdm/state.hpp"
 #include "dfcouple/fdm/timestep.hpp"
 
 #ifdef _OPENMP
@@ -395,10 +395,19 @@ public:
     /// constitutive states, corner forces, loads, fixities, masses, materials and the
     /// zones' material indices, clock and modes) to a binary file; io_error naming the path on failure.
     void save(const std::filesystem::path& path) const {
+        StateWriter w(path);
+        save(w);
+        w.close();
+    }
+    /// Writes the state as the section "fdm::Domain" of a larger state file.
+    void save(StateWriter& w) const {
         static_assert(std::is_trivially_copyable_v<state> && std::is_trivially_copyable_v<params> &&
                           std::is_trivially_copyable_v<Damping>,
                       "fdm::Domain::save needs trivially copyable params, state and damping");
-        detail::StateWriter w(path, signature());
+        w.begin_section(state_section);
+        w.types(policy_types());
+        w.value(state_version);
+        for (const std::uint64_t n : layout()) w.value(n);
         w.value(node_count());
         w.value(zone_count());
         w.vector(x0_);
@@ -425,7 +434,7 @@ public:
         w.value(static_cast<std::uint8_t>(allow_unstable_));
         w.value(static_cast<std::uint8_t>(large_strain_));
         w.value(static_cast<std::uint8_t>(velocity_limit_set_));
-        w.close();
+        w.end_section();
     }
 
     /// Reads a state written by save() into this domain, which must be of the same type
@@ -434,7 +443,19 @@ public:
     /// io_error naming the path when the file cannot be read or is truncated. The
     /// domain is unchanged when it throws.
     void restore(const std::filesystem::path& path) {
-        detail::StateReader r(path, signature());
+        StateReader r(path);
+        restore(r);
+        r.end();
+    }
+    /// Reads the section "fdm::Domain" of a larger state file (see restore(path)).
+    void restore(StateReader& r) {
+        const std::filesystem::path& path = r.path();
+        r.section<state_error>(state_section);
+        r.expect_types<state_error>(policy_types());
+        r.expect<state_error>(state_version, "the format version");
+        const char* what[] = {"sizeof(params)", "sizeof(state)", "sizeof(damping)"};
+        const auto sizes = layout();
+        for (std::size_t k = 0; k < sizes.size(); ++k) r.expect<state_error>(sizes[k], what[k]);
         const auto nn = r.template value<std::size_t>();
         const auto nz = r.template value<std::size_t>();
         if (nn != node_count() || nz != zone_count())
@@ -468,7 +489,7 @@ public:
         d.allow_unstable_ = r.template value<std::uint8_t>() != 0;
         d.large_strain_ = r.template value<std::uint8_t>() != 0;
         d.velocity_limit_set_ = r.template value<std::uint8_t>() != 0;
-        r.end();
+        r.end_section();
         *this = std::move(d);
     }
 
@@ -652,10 +673,16 @@ private:
         }
     }
 
-    /// What save() writes first: the file kind, its version and the domain's type.
-    [[nodiscard]] static std::string signature() {
-        return fmt::format("dfcouple fdm::Domain state v2; {} / {}; params {} B, state {} B, damping {} B",
-                           Geometry::name, Discretization::name, sizeof(params), sizeof(state), sizeof(Damping));
+    /// The section of the state file: its version and the policy types it records.
+    static constexpr std::uint32_t state_version = 3;  // 3: a section of the core state file
+    static constexpr std::string_view state_section = "fdm::Domain";
+    [[nodiscard]] static constexpr std::array<StateType, 4> policy_types() noexcept {
+        return {{{"constitutive model", type_name<Constitutive>()}, {"geometry", type_name<Geometry>()},
+                {"damping", type_name<Damping>()}, {"discretization", type_name<Discretization>()}}};
+    }
+    /// The sizes of the types whose bytes the state holds (a check of the build layout).
+    static constexpr std::array<std::uint64_t, 3> layout() noexcept {
+        return {sizeof(params), sizeof(state), sizeof(Damping)};
     }
 
     Mesh mesh_;

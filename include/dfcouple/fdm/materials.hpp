@@ -15,7 +15,7 @@
 
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/fdm/state.hpp"
+#include "dfcouple/core/state.hpp"
 
 namespace dfcouple::fdm {
 
@@ -78,7 +78,7 @@ public:
     [[nodiscard]] const std::vector<std::uint32_t>& zone_index() const noexcept { return zone_; }
 
     /// The count, the parameter sets, the densities, the zone indices.
-    void write(detail::StateWriter& w) const {
+    void write(StateWriter& w) const {
         w.value(count());
         w.vector(params_);
         w.vector(rho_);
@@ -86,7 +86,7 @@ public:
     }
     /// Reads what write() wrote for a domain of nz zones (io_error when the file does not
     /// fit: a count or an index out of range).
-    void read(detail::StateReader& r, std::size_t nz) {
+    void read(StateReader& r, std::size_t nz) {
         const auto n = r.template value<std::size_t>();
         if (n == 0 || n > max_count)
             throw io_error(fmt::format("dfcouple: fdm::Domain::restore: '{}' has {} materials (corrupt file)",

@@ -1,0 +1,302 @@
+#pragma once
+// The binary state file of dfcouple: StateWriter and StateReader. Owns the file stream
+// it opens and the bytes of the section being written or read; which values a section
+// holds, and in which order, is its owner's (a domain's save/restore, the coupler's).
+//
+// Layout: the magic "DFCSTATE", the format version (uint32), then named sections one
+// after another, each as its name (uint32 length + bytes), its payload length (uint64)
+// and its payload. A payload is raw values and arrays (uint64 count + the bytes).
+// One file holds several parts (a coupled scene: the coupler, the DEM, the FDM); a
+// part that reads its section checks the name and reads exactly its payload.
+//
+// The reader trusts no length: a section's length is checked against the bytes left
+// in the file, and an array's count against the bytes left in its section, before
+// anything is allocated; a short file, a forged count or a section read past its end
+// is an io_error naming the path. A section records the policy types of its writer
+// (expect_types) so that a state of other types is refused naming both. The values
+// are written as raw bytes: a restored run continues bit-identically on the same
+// build; the file is not portable between architectures (byte order, padding).
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "dfcouple/core/error.hpp"
+
+namespace dfcouple {
+
+/// Values stored as raw bytes: trivially copyable ones, and fixed-size Eigen vectors
+/// (plain arrays of scalars that Eigen does not declare trivially copyable).
+template <class T>
+concept raw_storable = std::is_trivially_copyable_v<T> ||
+                       (std::is_trivially_destructible_v<T> && std::is_standard_layout_v<T> && !std::is_pointer_v<T>);
+
+/// One recorded policy type of a section: its role ("contact law") and its name.
+struct StateType {
+    std::string_view role;
+    std::string_view name;
+};
+
+namespace detail {
+inline constexpr char state_magic[8] = {'D', 'F', 'C', 'S', 'T', 'A', 'T', 'E'};
+inline constexpr std::uint32_t state_format_version = 1;
+}  // namespace detail
+
+/// Writes a state file section by section; io_error naming the path on failure.
+class StateWriter {
+public:
+    explicit StateWriter(const std::filesystem::path& path) : path_(path), f_(path, std::ios::binary | std::ios::trunc) {
+        if (!f_) throw io_error(fmt::format("dfcouple: cannot open the state file '{}' for writing", path_.string()));
+        f_.write(detail::state_magic, sizeof detail::state_magic);
+        const std::uint32_t v = detail::state_format_version;
+        f_.write(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+
+    /// Starts the section `name`; the values up to end_section() are its payload.
+    void begin_section(std::string_view name) {
+        if (open_) throw state_error(fmt::format("dfcouple: state file '{}': section '{}' begun inside '{}'",
+                                                 path_.string(), name, name_));
+        open_ = true;
+        name_ = name;
+        buf_.clear();
+    }
+    void end_section() {
+        if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': no section to end", path_.string()));
+        const auto n = static_cast<std::uint32_t>(name_.size());
+        const auto len = static_cast<std::uint64_t>(buf_.size());
+        f_.write(reinterpret_cast<const char*>(&n), sizeof n);
+        f_.write(name_.data(), static_cast<std::streamsize>(n));
+        f_.write(reinterpret_cast<const char*>(&len), sizeof len);
+        f_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+        open_ = false;
+        buf_.clear();
+    }
+
+    template <class T>
+        requires raw_storable<T>
+    void value(const T& v) {
+        put(&v, sizeof(T));
+    }
+    template <class T>
+        requires raw_storable<T>
+    void vector(const std::vector<T>& v) {
+        value(static_cast<std::uint64_t>(v.size()));
+        if (!v.empty()) put(v.data(), v.size() * sizeof(T));
+    }
+    /// The number of entries that follow, each at least `min_bytes` long (see StateReader::count).
+    void count(std::size_t n, std::size_t /*min_bytes*/) { value(static_cast<std::uint64_t>(n)); }
+    void text(std::string_view s) {
+        value(static_cast<std::uint64_t>(s.size()));
+        put(s.data(), s.size());
+    }
+    /// The policy types of this section's writer (checked by StateReader::expect_types).
+    void types(std::span<const StateType> ts) {
+        count(ts.size(), 0);
+        for (const StateType& t : ts) {
+            text(t.role);
+            text(t.name);
+        }
+    }
+
+    void close() {
+        if (open_) end_section();
+        f_.flush();
+        f_.close();
+        if (!f_) throw io_error(fmt::format("dfcouple: writing the state file '{}' failed", path_.string()));
+    }
+    [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+
+private:
+    void put(const void* p, std::size_t n) {
+        if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': a value written outside a section",
+                                                  path_.string()));
+        const auto* c = static_cast<const char*>(p);
+        buf_.insert(buf_.end(), c, c + n);
+    }
+    std::filesystem::path path_;
+    std::ofstream f_;
+    std::string name_;
+    std::vector<char> buf_;
+    bool open_ = false;
+};
+
+/// Reads what StateWriter wrote; io_error naming the path on a short, foreign or
+/// corrupt file. The checks that a section fits its reader (types, layout) throw the
+/// error type the reader asks for (io_error unless told).
+class StateReader {
+public:
+    explicit StateReader(const std::filesystem::path& path) : path_(path), f_(path, std::ios::binary) {
+        if (!f_) throw io_error(fmt::format("dfcouple: cannot open the state file '{}' for reading", path_.string()));
+        f_.seekg(0, std::ios::end);
+        size_ = static_cast<std::uint64_t>(f_.tellg());
+        f_.seekg(0, std::ios::beg);
+        if (!f_) throw io_error(fmt::format("dfcouple: cannot read the state file '{}'", path_.string()));
+        char magic[sizeof detail::state_magic] = {};
+        raw(magic, sizeof magic, "the magic");
+        if (std::memcmp(magic, detail::state_magic, sizeof magic) != 0)
+            throw io_error(fmt::format("dfcouple: '{}' is not a dfcouple state file (bad magic)", path_.string()));
+        std::uint32_t v = 0;
+        raw(&v, sizeof v, "the format version");
+        if (v != detail::state_format_version)
+            throw io_error(fmt::format("dfcouple: the state file '{}' has format version {}, this build reads {}",
+                                       path_.string(), v, detail::state_format_version));
+    }
+
+    /// Reads the next section, which must be `name` (Error naming both otherwise).
+    template <class Error = io_error>
+    void section(std::string_view name) {
+        if (open_) end_section();
+        std::uint32_t n = 0;
+        raw(&n, sizeof n, "a section name");
+        if (n > file_left()) truncated(fmt::format("a section name of {} bytes", n));
+        std::string got(n, '\0');
+        raw(got.data(), n, "a section name");
+        std::uint64_t len = 0;
+        raw(&len, sizeof len, "a section length");
+        if (got != name)
+            throw Error(fmt::format("dfcouple: the state file '{}' holds the section '{}' where '{}' was expected",
+                                    path_.string(), got, name));
+        if (len > file_left())
+            truncated(fmt::format("section '{}' declares {} bytes, {} are left", got, len, file_left()));
+        buf_.resize(static_cast<std::size_t>(len));
+        raw(buf_.data(), buf_.size(), "a section");
+        name_ = std::move(got);
+        pos_ = 0;
+        open_ = true;
+    }
+    /// The section must have been read to its end.
+    void end_section() {
+        if (open_ && pos_ != buf_.size())
+            throw io_error(fmt::format("dfcouple: the state file '{}' is corrupt: section '{}' has {} bytes left "
+                                       "unread",
+                                       path_.string(), name_, buf_.size() - pos_));
+        open_ = false;
+        buf_.clear();
+    }
+    /// The file must end here.
+    void end() {
+        end_section();
+        if (offset_ != size_)
+            throw io_error(fmt::format("dfcouple: the state file '{}' has {} bytes of trailing data (corrupt file)",
+                                       path_.string(), size_ - offset_));
+    }
+
+    template <class T>
+        requires raw_storable<T>
+    void value(T& v) {
+        get(&v, sizeof(T));
+    }
+    template <class T>
+        requires raw_storable<T>
+    [[nodiscard]] T value() {
+        T v{};
+        get(&v, sizeof(T));
+        return v;
+    }
+    /// An array of any length the section can hold.
+    template <class T>
+        requires raw_storable<T>
+    void vector(std::vector<T>& v) {
+        const std::size_t n = count(sizeof(T));
+        v.resize(n);
+        if (n > 0) get(v.data(), n * sizeof(T));
+    }
+    /// An array that must have n entries.
+    template <class T>
+        requires raw_storable<T>
+    [[nodiscard]] std::vector<T> vector(std::size_t n) {
+        const std::size_t m = count(sizeof(T));
+        if (m != n)
+            throw io_error(fmt::format("dfcouple: the state file '{}' has, in section '{}', an array of {} entries "
+                                       "where {} were expected (corrupt file)",
+                                       path_.string(), name_, m, n));
+        std::vector<T> v(n);
+        if (n > 0) get(v.data(), n * sizeof(T));
+        return v;
+    }
+    /// A count of entries that follow, each at least `min_bytes` long: io_error when the
+    /// section cannot hold them.
+    [[nodiscard]] std::size_t count(std::size_t min_bytes) {
+        const auto n = value<std::uint64_t>();
+        if (min_bytes > 0 && n > left() / min_bytes)
+            throw io_error(fmt::format("dfcouple: the state file '{}' is corrupt or truncated: section '{}' declares "
+                                       "{} entries of {} bytes, {} bytes are left",
+                                       path_.string(), name_, n, min_bytes, left()));
+        return static_cast<std::size_t>(n);
+    }
+    void count(std::size_t& n, std::size_t min_bytes) { n = count(min_bytes); }
+    [[nodiscard]] std::string text() {
+        const std::size_t n = count(1);
+        std::string s(n, '\0');
+        get(s.data(), n);
+        return s;
+    }
+    /// The policy types recorded by StateWriter::types must be these (same roles, same
+    /// names): Error naming the role and both types otherwise.
+    template <class Error = io_error>
+    void expect_types(std::span<const StateType> ts) {
+        const std::size_t n = count(2 * sizeof(std::uint64_t));
+        if (n != ts.size())
+            throw Error(fmt::format("dfcouple: the state file '{}' records {} policy types in section '{}', this "
+                                    "reader has {}",
+                                    path_.string(), n, name_, ts.size()));
+        for (const StateType& t : ts) {
+            const std::string role = text(), name = text();
+            if (role != t.role || name != t.name)
+                throw Error(fmt::format("dfcouple: the state file '{}' was written by a {} of {} '{}', this one has "
+                                        "{} '{}'",
+                                        path_.string(), name_, role, name, t.role, t.name));
+        }
+    }
+    /// A recorded value that must equal the expected one (layout checks).
+    template <class Error = io_error, class T>
+    void expect(const T& expected, std::string_view what) {
+        const T got = value<T>();
+        if (!(got == expected))
+            throw Error(fmt::format("dfcouple: the state file '{}' does not fit this {}: {} is {} in the file, {} here",
+                                    path_.string(), name_, what, got, expected));
+    }
+    [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+    /// Bytes left unread in the current section.
+    [[nodiscard]] std::size_t left() const noexcept { return buf_.size() - pos_; }
+
+private:
+    [[nodiscard]] std::uint64_t file_left() const noexcept { return size_ - offset_; }
+    [[noreturn]] void truncated(const std::string& what) const {
+        throw io_error(fmt::format("dfcouple: the state file '{}' is truncated ({})", path_.string(), what));
+    }
+    void raw(void* p, std::size_t n, std::string_view what) {
+        if (n > file_left()) truncated(fmt::format("{} of {} bytes, {} are left", what, n, file_left()));
+        f_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
+        if (!f_) truncated(fmt::format("{} could not be read", what));
+        offset_ += n;
+    }
+    void get(void* p, std::size_t n) {
+        if (!open_)
+            throw state_error(fmt::format("dfcouple: state file '{}': a value read outside a section", path_.string()));
+        if (n > left())
+            throw io_error(fmt::format("dfcouple: the state file '{}' is truncated or corrupt: section '{}' ends "
+                                       "{} bytes short of a value of {} bytes",
+                                       path_.string(), name_, n - left(), n));
+        std::memcpy(p, buf_.data() + pos_, n);
+        pos_ += n;
+    }
+    std::filesystem::path path_;
+    std::ifstream f_;
+    std::uint64_t size_ = 0, offset_ = 0;
+    std::string name_;
+    std::vector<char> buf_;
+    std::size_t pos_ = 0;
+    bool open_ = false;
+};
+
+}  // namespace dfcouple
