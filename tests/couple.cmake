@@ -12,3 +12,4 @@ dfcouple_add_compile_test(NAME static.dem_missing_wall_stiffness SOURCE static/d
   WILL_FAIL REGEX "discrete_reports_wall_stiffness" LABELS couple)
 dfcouple_add_compile_test(NAME static.contact_law_may_throw SOURCE static/contact_law_may_throw.cpp
   WILL_FAIL REGEX "contact_computes_force" LABELS couple)
+dfcouple_add_catch(NAME couple.state FILTER "[couple][state]" LABELS couple)

@@ -9,9 +9,12 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <random>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "dfcouple/core/types.hpp"
 
@@ -23,6 +26,20 @@ namespace dfcouple::test {
 
 // |a / b - 1|: the relative error of a against the reference b.
 inline double rel(double a, double b) { return std::abs(a / b - 1); }
+
+/// The message of the E that f() throws; fails the test if it throws nothing or something else.
+template <class E, class F>
+std::string message_of(F&& f) {
+    try {
+        f();
+    } catch (const E& e) {
+        return e.what();
+    } catch (const std::exception& e) {
+        FAIL("expected another exception type, got: " << e.what());
+    }
+    FAIL("expected an exception, none was thrown");
+    return {};
+}
 
 // $DFCOUPLE_TEST_OUT/<sub> (ctest sets DFCOUPLE_TEST_OUT to <build>/tests/out), created
 // if needed; under the system's temporary folder when the variable is unset or empty.

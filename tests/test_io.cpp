@@ -35,6 +35,7 @@ using dfcouple::io::VtuWriter;
 
 namespace {
 
+using dfcouple::test::message_of;
 using dfcouple::test::out_dir;
 
 /// A path whose folder does not exist.
@@ -62,19 +63,6 @@ std::vector<std::string> split(const std::string& line, char sep) {
     return out;
 }
 
-/// The message of the E that f() throws; fails the test if it throws nothing or something else.
-template <class E, class F>
-std::string message_of(F&& f) {
-    try {
-        f();
-    } catch (const E& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        FAIL("expected another exception type, got: " << e.what());
-    }
-    FAIL("expected an exception, none was thrown");
-    return {};
-}
 
 }  // namespace
 

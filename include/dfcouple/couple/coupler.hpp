@@ -18,14 +18,25 @@
 // step, and the energy then grows at any step (tests/test_coupler.cpp shows both).
 // A wall's velocity (for dashpots) is that of its nodes; shear springs use the wall's
 // displacement, so the step change of a frozen wall is seen at once.
+//
+// save(path) / restore(path), offered when both domains offer save(StateWriter&) and
+// restore(StateReader&): one state file (core/state.hpp) with the section "Coupler"
+// (time, step count, options, the last exchange), followed by the discrete and the
+// continuum domains' sections, so that a coupled run restarts bit-identically.
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstddef>
+#include <cstdint>
+#include <filesystem>
 #include <span>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/state.hpp"
 #include "dfcouple/couple/stable_step.hpp"
 
 namespace dfcouple {
@@ -119,6 +130,71 @@ public:
         last_ = rec;
     }
 
+    /// Writes the coupler's time, step count, options and last exchange, then both
+    /// domains, to one state file; io_error naming the path on failure.
+    void save(const std::filesystem::path& path) const
+        requires requires(const D& d, const C& c, StateWriter& w) {
+            d.save(w);
+            c.save(w);
+        }
+    {
+        StateWriter w(path);
+        w.begin_section(state_section);
+        w.value(state_version);
+        w.value(time_);
+        w.value(static_cast<std::uint64_t>(steps_));
+        w.value(opt_.substeps);
+        w.value(static_cast<std::uint8_t>(opt_.check_stable_step));
+        w.value(last_);
+        w.end_section();
+        d_.save(w);
+        c_.save(w);
+        w.close();
+    }
+    /// Restores what save() wrote: the coupler's time, step count, options and last
+    /// exchange, and both domains (each refuses a section of other policy types or
+    /// layout, naming the path and both types). When both domains are copyable, a
+    /// refused file leaves the coupler and both domains as they were.
+    void restore(const std::filesystem::path& path)
+        requires requires(D& d, C& c, StateReader& r) {
+            d.restore(r);
+            c.restore(r);
+        }
+    {
+        StateReader r(path);
+        r.section(state_section);
+        r.expect(state_version, "the format version");
+        const real t = r.template value<real>();
+        const auto n = r.template value<std::uint64_t>();
+        CouplerOptions o;
+        o.substeps = r.template value<int>();
+        const auto check = r.template value<std::uint8_t>();
+        o.check_stable_step = check != 0;
+        const auto last = r.template value<ExchangeRecord>();
+        r.end_section();
+        if (o.substeps < 1 || check > 1 || !std::isfinite(t) || t < 0)
+            throw io_error(fmt::format("dfcouple: Coupler::restore '{}': substeps = {}, check_stable_step = {}, "
+                                       "time = {} (corrupt file)",
+                                       path.string(), o.substeps, check, t));
+        if constexpr (std::copyable<D> && std::copyable<C>) {
+            D d = d_;
+            C c = c_;
+            d.restore(r);
+            c.restore(r);
+            r.end();
+            d_ = std::move(d);
+            c_ = std::move(c);
+        } else {
+            d_.restore(r);
+            c_.restore(r);
+            r.end();
+        }
+        time_ = t;
+        steps_ = static_cast<std::size_t>(n);
+        opt_ = o;
+        last_ = last;
+    }
+
     [[nodiscard]] real time() const noexcept { return time_; }
     [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
     [[nodiscard]] int substeps() const noexcept { return opt_.substeps; }
@@ -127,6 +203,8 @@ public:
     [[nodiscard]] std::span<const std::size_t> interface_nodes() const noexcept { return nodes_; }
 
 private:
+    static constexpr std::uint32_t state_version = 1;
+    static constexpr std::string_view state_section = "Coupler";
     using dtraits = discrete_traits<D>;
     using ctraits = continuum_traits<C>;
 
