@@ -22,6 +22,7 @@
 #include "dfcouple/dem/viscous_hooke.hpp"
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/testing/disc_wall.hpp"
 #include "dfcouple/testing/spring_nodes.hpp"
 #include "fixtures.hpp"
@@ -208,6 +209,24 @@ TEST_CASE("state file: a DEM state of another contact law is refused naming both
     CHECK(c.body_count() == 0);
     c.restore(file);  // the good file still restores
     CHECK(c.position(0) == a.position(0));
+}
+
+TEST_CASE("state file: an FDM state of another constitutive model is refused naming both types", "[io][state]") {
+    const auto mesh = [] { return fdm::rectangle_grid(fdm::graded_axis(0, 1, 2), fdm::graded_axis(0, 1, 2)); };
+    fdm::Domain<fdm::MohrCoulomb> mc(mesh(), fdm::MohrCoulomb::params{.E = 1e7, .nu = 0.3, .cohesion = 1e4,
+                                                                         .friction = 30, .dilation = 0},
+                                     1800);
+    const auto file = out_dir("state") / "mohr_coulomb.bin";
+    mc.save(file);
+    fdm::Domain<> elastic(mesh(), fdm::Elastic::params{1e7, 0.3}, 1800);
+    CHECK_THAT(message_of<state_error>([&] { elastic.restore(file); }),
+               Catch::Contains("mohr_coulomb.bin") && Catch::Contains("constitutive model") &&
+                   Catch::Contains("'dfcouple::fdm::MohrCoulomb'") && Catch::Contains("'dfcouple::fdm::Elastic'"));
+    fdm::Domain<fdm::MohrCoulomb> again(mesh(), fdm::MohrCoulomb::params{.E = 2e7, .nu = 0.2, .cohesion = 0,
+                                                                            .friction = 20, .dilation = 0},
+                                        2000);
+    again.restore(file);
+    CHECK(again.material().cohesion == 1e4);
 }
 
 // The coupler offers save/restore only over domains that offer them: the toy pair of
