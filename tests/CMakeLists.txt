@@ -60,6 +60,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/dem_domain.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dem_packing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_footing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_runtime.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/scene.cmake OPTIONAL)
 
 # ---- every test case runs under some entry above (call after the last dfcouple_add_catch)
 dfcouple_add_registration_check()
