@@ -32,3 +32,4 @@
 #include "dfcouple/fdm/output.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/vtk.hpp"
+#include "dfcouple/scenes/edge_walls.hpp"
