@@ -14,7 +14,8 @@
 //   Coupler cpl(dem, soil, iface);
 //
 // Checks, each an input_error naming the first offending edge by its index in the group
-// and its nodes (nothing is added to the DEM or the interface when one fails):
+// and its nodes (nothing is added to the DEM or the interface when one of the first
+// three fails):
 //   - the group is a simple chain: no zero-length edge, no edge given twice (in either
 //     direction), no node shared by three edges (a branch), one connected piece (no gap);
 //     an open chain or a closed loop;
