@@ -104,7 +104,7 @@ Result run_case(const std::string& material, const typename Domain::params& mat,
             for (std::int64_t s = 0; s < steps; ++s) d.step(dt);
             const double loop_s = loop.seconds();
             out.yield = yield_fraction(d);
-            bench::do_not_optimize(d.unbalanced_ratio());
+            bench::do_not_optimize(d.unbalanced_force_ratio());
             return bench::Timing{loop_s, wall.seconds()};
         },
         bench::RepeatPolicy{.min_runs = 2, .max_runs = 5, .min_total_s = 0.5});

@@ -196,7 +196,7 @@ TEST_CASE("fdm an initial K0 stress field under gravity stays in equilibrium", "
     d.initialize_stress(fdm::geostatic_stress(gamma, H, k0));
     const SymTensor s0 = d.zone_stress(0);
     d.step(d.critical_dt());
-    const real first_ratio = d.unbalanced_ratio();
+    const real first_ratio = d.unbalanced_force_ratio();
     for (int s = 0; s < 2000; ++s) d.step(d.critical_dt());
     real umax = 0;
     for (std::size_t i = 0; i < d.node_count(); ++i) umax = std::max(umax, d.node_displacement(i).norm());
@@ -365,7 +365,7 @@ namespace {
 template <class Geometry>
 bool runs_stable(const fdm::Mesh& m, const fdm::Elastic::params& mat, real factor, int steps) {
     fdm::Domain<fdm::Elastic, Geometry, fdm::NoDamping> d(m, mat, clay_rho);
-    d.allow_unstable_steps(true);
+    d.set_check_stable_step(false);
     d.fix("bottom", Fix::xy);
     Lcg r{5};
     for (std::size_t i = 0; i < d.node_count(); ++i) d.set_node_velocity(i, Vec2(1e-6 * r.next(), 1e-6 * r.next()));
@@ -444,7 +444,7 @@ TEST_CASE("fdm stability: a step above critical_dt is refused; bypassed above th
     CHECK_THROWS_WITH(d.step(-1.0), Catch::Contains("dt = -1"));
 
     const real f = measured_threshold<fdm::PlaneStrain>(m, clay, 600, 8);
-    d.allow_unstable_steps(true);
+    d.set_check_stable_step(false);
     Lcg r{9};
     for (std::size_t i = 0; i < d.node_count(); ++i) d.set_node_velocity(i, Vec2(1e-6 * r.next(), 1e-6 * r.next()));
     std::string message;
@@ -662,7 +662,7 @@ TEST_CASE("fdm a copy of the domain is a checkpoint: the restored run continues 
     for (int k = 0; k < 50; ++k) d.step(d.critical_dt());
     fdm::Domain<> restored = saved;
     for (int k = 0; k < 50; ++k) restored.step(restored.critical_dt());
-    bool same = restored.unbalanced_ratio() == d.unbalanced_ratio();
+    bool same = restored.unbalanced_force_ratio() == d.unbalanced_force_ratio();
     for (std::size_t i = 0; i < d.node_count(); ++i)
         same = same && restored.node_position(i) == d.node_position(i) && restored.node_velocity(i) == d.node_velocity(i);
     for (std::size_t z = 0; z < d.zone_count(); ++z)

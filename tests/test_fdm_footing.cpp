@@ -196,7 +196,7 @@ TEST_CASE("fdm footing: bad input gives an input_error naming the field and valu
                       Catch::Contains("max_steps = 50000000"));
     CHECK_THROWS_WITH(fdm::load_settlement(f, {.max_settlement = 0.01, .plateau_window = 0.01}),
                       Catch::Contains("plateau_window = 0.01"));
-    CHECK(soil.steps_taken() == 0);  // every bad call stopped before a step
+    CHECK(soil.step_count() == 0);  // every bad call stopped before a step
 }
 
 TEST_CASE("fdm footing: the reported load is the reaction; rough holds the footing nodes sideways",

@@ -352,7 +352,7 @@ TEST_CASE("fdm materials: save and restore keep the materials; the run continues
     for (std::size_t z = 0; z < a.zone_count(); ++z) same_materials = same_materials && a.zone_material(z) == b.zone_material(z);
     CHECK(b.critical_dt() == a.critical_dt());
     for (int k = 0; k < 200; ++k) b.step(b.critical_dt());
-    bool same = a.unbalanced_ratio() == b.unbalanced_ratio() && a.steps_taken() == b.steps_taken();
+    bool same = a.unbalanced_force_ratio() == b.unbalanced_force_ratio() && a.step_count() == b.step_count();
     std::size_t yielded = 0;
     for (std::size_t i = 0; i < a.node_count(); ++i)
         same = same && a.node_position(i) == b.node_position(i) && a.node_velocity(i) == b.node_velocity(i);

@@ -75,8 +75,8 @@ fdm::Domain<> lame_ring() {
 
 template <class D>
 bool same_state(const D& a, const D& b) {
-    bool same = a.unbalanced_ratio() == b.unbalanced_ratio() && a.time() == b.time() &&
-                a.steps_taken() == b.steps_taken();
+    bool same = a.unbalanced_force_ratio() == b.unbalanced_force_ratio() && a.time() == b.time() &&
+                a.step_count() == b.step_count();
     for (std::size_t i = 0; i < a.node_count(); ++i)
         same = same && a.node_position(i) == b.node_position(i) && a.node_velocity(i) == b.node_velocity(i) &&
                a.node_force(i) == b.node_force(i);
@@ -317,7 +317,7 @@ TEST_CASE("fdm save and restore: a restored run continues bit-identically", "[fd
         MC b = make();  // fresh, small strain, no steps: everything comes from the file
         b.restore(file);
         CHECK(b.large_strain() == large);
-        CHECK(b.steps_taken() == 300);
+        CHECK(b.step_count() == 300);
         for (int k = 0; k < 200; ++k) b.step(b.critical_dt());
         std::size_t plastic = 0;
         for (std::size_t z = 0; z < a.zone_count(); ++z)
@@ -356,7 +356,7 @@ TEST_CASE("fdm save and restore: a restored run continues bit-identically", "[fd
     const real before = c.triangle_stress(0, 0).yy;
     CHECK_THROWS_AS(c.restore(scratch("state_cut.bin")), io_error);
     CHECK(c.triangle_stress(0, 0).yy == before);
-    CHECK(c.steps_taken() == 0);
+    CHECK(c.step_count() == 0);
 }
 
 TEST_CASE("fdm output: a .pvd series of zone files and a CSV history", "[fdm][runtime][output]") {
@@ -371,7 +371,7 @@ TEST_CASE("fdm output: a .pvd series of zone files and a CSV history", "[fdm][ru
     fdm::ZoneSeries series(dir, "soil");
     fdm::History h(dir / "history.csv");
     const std::size_t top = d.mesh().node_group("top")[2];
-    h.add("ratio", [&] { return d.unbalanced_ratio(); }).add("settlement", [&] { return -d.node_displacement(top).y(); });
+    h.add("ratio", [&] { return d.unbalanced_force_ratio(); }).add("settlement", [&] { return -d.node_displacement(top).y(); });
     for (int k = 0; k < 30; ++k) {
         d.step(d.critical_dt());
         if (k % 10 == 9) {

@@ -51,6 +51,10 @@
 
 #include <fmt/format.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/contact.hpp"
 #include "dfcouple/core/error.hpp"
@@ -302,6 +306,17 @@ public:
     [[nodiscard]] const law_params& contact_params() const noexcept { return law_; }
     [[nodiscard]] const law_params& wall_contact_params() const noexcept { return wall_law_; }
     [[nodiscard]] const DomainOptions& options() const noexcept { return opt_; }
+    /// DomainOptions::check_stable_step after construction (the same name in fdm::Domain).
+    void set_check_stable_step(bool check) noexcept { opt_.check_stable_step = check; }
+    [[nodiscard]] bool check_stable_step() const noexcept { return opt_.check_stable_step; }
+    /// The thread count a pass uses (1 without OpenMP or below parallel_min pairs).
+    [[nodiscard]] int threads() const noexcept {
+#ifdef _OPENMP
+        return c_.pairs.size() >= parallel_min ? omp_get_max_threads() : 1;
+#else
+        return 1;
+#endif
+    }
     [[nodiscard]] real time() const noexcept { return time_; }
     [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
     [[nodiscard]] std::size_t neighbour_builds() const noexcept { return c_.builds; }

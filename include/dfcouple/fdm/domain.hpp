@@ -212,9 +212,11 @@ public:
         velocity_limit_ = v;
         velocity_limit_set_ = true;
     }
-    /// true: step() accepts any dt > 0 (for stability studies); false (default): a dt
-    /// above critical_dt() is an input_error.
-    void allow_unstable_steps(bool allow) noexcept { allow_unstable_ = allow; }
+    /// true (default): a dt above critical_dt() is an input_error; false: step() accepts
+    /// any dt > 0 (stability studies; a runaway is still detected). The same name in
+    /// dem::Domain and the coupler's options.
+    void set_check_stable_step(bool check) noexcept { allow_unstable_ = !check; }
+    [[nodiscard]] bool check_stable_step() const noexcept { return !allow_unstable_; }
 
     // --- materials (materials.hpp) -------------------------------------------------
     /// Adds a material (params checked by Constitutive::validate, density in kg/m^3
@@ -357,7 +359,7 @@ public:
     [[nodiscard]] real critical_dt() const noexcept { return critical_dt_; }
 
     /// One explicit step of dt (s). dt above critical_dt() is refused (input_error
-    /// naming dt) unless allow_unstable_steps(true); a runaway or non-finite nodal
+    /// naming dt) unless set_check_stable_step(false); a runaway or non-finite nodal
     /// velocity throws instability_error naming the node; in large strain an inverted
     /// zone throws instability_error naming the zone.
     void step(real dt) {
@@ -365,7 +367,7 @@ public:
         if (!allow_unstable_ && dt > critical_dt_ * (1 + 1e-12))
             fail_input("fdm::Domain::step dt", dt,
                        fmt::format("exceeds the critical time step {} s (zone geometry and p-wave speed {} m/s{}); "
-                                   "use a smaller dt, or allow_unstable_steps(true) to bypass the check",
+                                   "use a smaller dt, or set_check_stable_step(false) to bypass the check",
                                    critical_dt_, cp_, mass_scaled() ? ", mass scaled" : ""));
         if (large_strain_)
             step_impl<true>(dt);
@@ -499,7 +501,7 @@ public:
     /// all nodes of the applied force magnitude (the norm of the per-component sums of
     /// |f| over every force acting on the node: zone corners, loads, gravity, coupling).
     /// 0 when nothing acts at all.
-    [[nodiscard]] real unbalanced_ratio() const noexcept { return ratio_; }
+    [[nodiscard]] real unbalanced_force_ratio() const noexcept { return ratio_; }
     /// The largest unbalanced force of the last step (N, or N/rad).
     [[nodiscard]] real max_unbalanced_force() const noexcept { return max_unbalanced_; }
     /// Total force on node i in the last step, fixed components included (at a support
@@ -509,7 +511,7 @@ public:
         gather(i, fx, fy, ax, ay);
         return Vec2(fx, fy) + bc_.fext[i] + fc_[i] + mass_[i] * g_;
     }
-    /// The applied force magnitude of node i in the last step (see unbalanced_ratio).
+    /// The applied force magnitude of node i in the last step (see unbalanced_force_ratio).
     [[nodiscard]] real node_applied_force(std::size_t i) const { return applied(i).norm(); }
     /// Sum of the support reactions over the fixed components of a node group.
     [[nodiscard]] Vec2 reaction(std::string_view group) const {
@@ -541,7 +543,7 @@ public:
     [[nodiscard]] real density() const noexcept { return mats_.density(0); }
     /// The p-wave speed sqrt(wave_modulus / density), the largest of the materials (m/s).
     [[nodiscard]] real p_wave_speed() const noexcept { return cp_; }
-    [[nodiscard]] std::size_t steps_taken() const noexcept { return steps_; }
+    [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
     [[nodiscard]] real time() const noexcept { return time_; }
     /// Kinetic energy with the half-step velocities and the physical masses (J, or
     /// J/rad; with mass scaling a pseudo-quantity).

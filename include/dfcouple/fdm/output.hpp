@@ -6,7 +6,7 @@
 //   fdm::ZoneSeries series("out", "soil");                  // out/soil.pvd
 //   series.write(domain);                                   // out/soil_0000.vtu, listed in the .pvd
 //   fdm::History h("out/history.csv");
-//   h.add("ratio", [&] { return domain.unbalanced_ratio(); });
+//   h.add("ratio", [&] { return domain.unbalanced_force_ratio(); });
 //   h.record(domain);                                       // a row: step, time, ratio
 //
 // Point fields: displacement, velocity (m, m/s). Cell fields: stress (the zone stress,
@@ -150,7 +150,7 @@ public:
         return *this;
     }
 
-    /// One row: the domain's steps_taken() and time(), then each quantity.
+    /// One row: the domain's step_count() and time(), then each quantity.
     template <class Domain>
     void record(const Domain& d) {
         if (!csv_) {
@@ -158,7 +158,7 @@ public:
             cols.insert(cols.end(), names_.begin(), names_.end());
             csv_.emplace(path_, std::move(cols));
         }
-        row_.assign({static_cast<real>(d.steps_taken()), d.time()});
+        row_.assign({static_cast<real>(d.step_count()), d.time()});
         for (const auto& q : quantities_) row_.push_back(q());
         csv_->row(std::span<const real>(row_));
     }
