@@ -106,6 +106,15 @@ public:
             text(t.name);
         }
     }
+    /// Opens a part's section with its header: the policy types, the part's own format
+    /// version and its layout (the sizes of the types it stores raw).
+    void begin_part(std::string_view name, std::span<const StateType> ts, std::uint32_t version,
+                    std::span<const std::uint64_t> layout) {
+        begin_section(name);
+        types(ts);
+        value(version);
+        for (const std::uint64_t n : layout) value(n);
+    }
 
     void close() {
         if (open_) end_section();
@@ -257,6 +266,16 @@ public:
                                         path_.string(), name_, role, name, t.role, t.name));
         }
     }
+    /// Reads a part's section header written by StateWriter::begin_part; Error naming
+    /// the section, the type or the layout entry (what[k]) that does not fit.
+    template <class Error = io_error>
+    void part(std::string_view name, std::span<const StateType> ts, std::uint32_t version,
+              std::span<const std::uint64_t> layout, std::span<const char* const> what) {
+        section<Error>(name);
+        expect_types<Error>(ts);
+        expect<Error>(version, "the format version");
+        for (std::size_t k = 0; k < layout.size(); ++k) expect<Error>(layout[k], what[k]);
+    }
     /// A recorded value that must equal the expected one (layout checks).
     template <class Error = io_error, class T>
     void expect(const T& expected, std::string_view what) {
@@ -298,5 +317,20 @@ private:
     std::size_t pos_ = 0;
     bool open_ = false;
 };
+
+/// A part with save(StateWriter&) written alone to a file.
+template <class Part>
+void save_state_file(const Part& part, const std::filesystem::path& path) {
+    StateWriter w(path);
+    part.save(w);
+    w.close();
+}
+/// A part with restore(StateReader&) read from a file that holds it alone.
+template <class Part>
+void restore_state_file(Part& part, const std::filesystem::path& path) {
+    StateReader r(path);
+    part.restore(r);
+    r.end();
+}
 
 }  // namespace dfcouple

@@ -431,40 +431,25 @@ public:
     // --- save / restore (core/state.hpp) -------------------------------------------------
     /// Writes the whole state (parameters, bodies, pebbles, walls, contact lists with their
     /// history, bonds, energy accounts, time and counters) to a binary file.
-    void save(const std::filesystem::path& path) const {
-        StateWriter w(path);
-        save(w);
-        w.close();
-    }
+    void save(const std::filesystem::path& path) const { save_state_file(*this, path); }
     /// Writes the state as the section "dem::Domain" of a larger state file.
     void save(StateWriter& w) const {
         static_assert(std::is_trivially_copyable_v<law_params> && std::is_trivially_copyable_v<law_state> &&
                           std::is_trivially_copyable_v<damping_params>,
                       "dem::Domain::save needs trivially copyable law parameters, law state and damping parameters");
-        w.begin_section(state_section);
-        w.types(policy_types());
-        w.value(state_version);
-        for (const std::uint64_t n : layout()) w.value(n);
+        w.begin_part(state_section, policy_types(), state_version, layout());
         io(w, *this);
         w.end_section();
     }
     /// Replaces this domain's whole state by the one in the file (same Law and Damping
     /// types, same build); io_error naming the path (and both types) when the file does
     /// not fit. The domain is unchanged when it throws.
-    void restore(const std::filesystem::path& path) {
-        StateReader r(path);
-        restore(r);
-        r.end();
-    }
+    void restore(const std::filesystem::path& path) { restore_state_file(*this, path); }
     /// Reads the section "dem::Domain" of a larger state file (see restore(path)).
     void restore(StateReader& r) {
-        r.section(state_section);
-        r.expect_types(policy_types());
-        r.expect(state_version, "the format version");
-        const char* what[] = {"sizeof(law params)", "sizeof(law state)", "sizeof(damping params)",
-                              "sizeof(pair contact)"};
-        const auto sizes = layout();
-        for (std::size_t k = 0; k < sizes.size(); ++k) r.expect(sizes[k], what[k]);
+        static constexpr const char* what[] = {"sizeof(law params)", "sizeof(law state)", "sizeof(damping params)",
+                                               "sizeof(pair contact)"};
+        r.part(state_section, policy_types(), state_version, layout(), what);
         Domain tmp(*this);
         io(r, tmp);
         r.end_section();

@@ -396,20 +396,13 @@ public:
     /// Writes the whole evolving state (displacements, velocities, geometry, stresses,
     /// constitutive states, corner forces, loads, fixities, masses, materials and the
     /// zones' material indices, clock and modes) to a binary file; io_error naming the path on failure.
-    void save(const std::filesystem::path& path) const {
-        StateWriter w(path);
-        save(w);
-        w.close();
-    }
+    void save(const std::filesystem::path& path) const { save_state_file(*this, path); }
     /// Writes the state as the section "fdm::Domain" of a larger state file.
     void save(StateWriter& w) const {
         static_assert(std::is_trivially_copyable_v<state> && std::is_trivially_copyable_v<params> &&
                           std::is_trivially_copyable_v<Damping>,
                       "fdm::Domain::save needs trivially copyable params, state and damping");
-        w.begin_section(state_section);
-        w.types(policy_types());
-        w.value(state_version);
-        for (const std::uint64_t n : layout()) w.value(n);
+        w.begin_part(state_section, policy_types(), state_version, layout());
         w.value(node_count());
         w.value(zone_count());
         w.vector(x0_);
@@ -444,20 +437,12 @@ public:
     /// the evolving state come from the file, so the run continues bit-identically.
     /// io_error naming the path when the file cannot be read or is truncated. The
     /// domain is unchanged when it throws.
-    void restore(const std::filesystem::path& path) {
-        StateReader r(path);
-        restore(r);
-        r.end();
-    }
+    void restore(const std::filesystem::path& path) { restore_state_file(*this, path); }
     /// Reads the section "fdm::Domain" of a larger state file (see restore(path)).
     void restore(StateReader& r) {
         const std::filesystem::path& path = r.path();
-        r.section<state_error>(state_section);
-        r.expect_types<state_error>(policy_types());
-        r.expect<state_error>(state_version, "the format version");
-        const char* what[] = {"sizeof(params)", "sizeof(state)", "sizeof(damping)"};
-        const auto sizes = layout();
-        for (std::size_t k = 0; k < sizes.size(); ++k) r.expect<state_error>(sizes[k], what[k]);
+        static constexpr const char* what[] = {"sizeof(params)", "sizeof(state)", "sizeof(damping)"};
+        r.part<state_error>(state_section, policy_types(), state_version, layout(), what);
         const auto nn = r.template value<std::size_t>();
         const auto nz = r.template value<std::size_t>();
         if (nn != node_count() || nz != zone_count())
