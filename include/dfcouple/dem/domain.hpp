@@ -434,9 +434,6 @@ public:
     void save(const std::filesystem::path& path) const { save_state_file(*this, path); }
     /// Writes the state as the section "dem::Domain" of a larger state file.
     void save(StateWriter& w) const {
-        static_assert(std::is_trivially_copyable_v<law_params> && std::is_trivially_copyable_v<law_state> &&
-                          std::is_trivially_copyable_v<damping_params>,
-                      "dem::Domain::save needs trivially copyable law parameters, law state and damping parameters");
         w.begin_part(state_section, policy_types(), state_version, layout());
         io(w, *this);
         w.end_section();
@@ -466,7 +463,11 @@ private:
         return {{{"contact law", type_name<Law>()}, {"damping", type_name<Damping>()}}};
     }
     /// The sizes of the types whose bytes the state holds (a check of the build layout).
+    /// The sizes of the types the state stores as raw bytes (which must be trivially copyable).
     static constexpr std::array<std::uint64_t, 4> layout() noexcept {
+        static_assert(std::is_trivially_copyable_v<law_params> && std::is_trivially_copyable_v<law_state> &&
+                          std::is_trivially_copyable_v<damping_params>,
+                      "dem::Domain::save needs trivially copyable law parameters, law state and damping parameters");
         return {sizeof(law_params), sizeof(law_state), sizeof(damping_params), sizeof(PairContact<Law>)};
     }
 

@@ -399,9 +399,6 @@ public:
     void save(const std::filesystem::path& path) const { save_state_file(*this, path); }
     /// Writes the state as the section "fdm::Domain" of a larger state file.
     void save(StateWriter& w) const {
-        static_assert(std::is_trivially_copyable_v<state> && std::is_trivially_copyable_v<params> &&
-                          std::is_trivially_copyable_v<Damping>,
-                      "fdm::Domain::save needs trivially copyable params, state and damping");
         w.begin_part(state_section, policy_types(), state_version, layout());
         w.value(node_count());
         w.value(zone_count());
@@ -668,7 +665,11 @@ private:
                 {"damping", type_name<Damping>()}, {"discretization", type_name<Discretization>()}}};
     }
     /// The sizes of the types whose bytes the state holds (a check of the build layout).
+    /// The sizes of the types the state stores as raw bytes (which must be trivially copyable).
     static constexpr std::array<std::uint64_t, 3> layout() noexcept {
+        static_assert(std::is_trivially_copyable_v<state> && std::is_trivially_copyable_v<params> &&
+                          std::is_trivially_copyable_v<Damping>,
+                      "fdm::Domain::save needs trivially copyable params, state and damping");
         return {sizeof(params), sizeof(state), sizeof(Damping)};
     }
 
