@@ -23,6 +23,7 @@
 #include "dfcouple/fdm/grid_generator.hpp"
 #include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"
+#include "dfcouple/io/history.hpp"
 
 #include "fixtures.hpp"
 
@@ -369,14 +370,14 @@ TEST_CASE("fdm output: a .pvd series of zone files and a CSV history", "[fdm][ru
     const auto dir = scratch("series");
     std::filesystem::remove_all(dir);
     fdm::ZoneSeries series(dir, "soil");
-    fdm::History h(dir / "history.csv");
+    io::History h(dir / "history.csv", d);
     const std::size_t top = d.mesh().node_group("top")[2];
     h.add("ratio", [&] { return d.unbalanced_ratio(); }).add("settlement", [&] { return -d.node_displacement(top).y(); });
     for (int k = 0; k < 30; ++k) {
         d.step(d.critical_dt());
         if (k % 10 == 9) {
             series.write(d);
-            h.record(d);
+            h.record_now();
         }
     }
     CHECK_THROWS_AS(h.add("late", [] { return 0.0; }), state_error);

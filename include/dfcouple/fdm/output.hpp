@@ -1,13 +1,10 @@
 #pragma once
 // Output of an FDM domain: one .vtu (UnstructuredGrid) of its zones and nodes, a .pvd
-// time series of them, and CSV histories of chosen quantities.
+// time series of them. (Histories: io/history.hpp, with the probes of fdm/history.hpp.)
 //
 //   fdm::zone_vtu(domain).write("out/zones_0010.vtu");     // add fields before write()
 //   fdm::ZoneSeries series("out", "soil");                  // out/soil.pvd
 //   series.write(domain);                                   // out/soil_0000.vtu, listed in the .pvd
-//   fdm::History h("out/history.csv");
-//   h.add("ratio", [&] { return domain.unbalanced_ratio(); });
-//   h.record(domain);                                       // a row: step, time, ratio
 //
 // Point fields: displacement, velocity (m, m/s). Cell fields: stress (the zone stress,
 // tension positive; zz = sigma_zz in plane strain, the hoop stress in axisymmetry),
@@ -21,9 +18,6 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
-#include <functional>
-#include <optional>
-#include <span>
 #include <type_traits>
 #include <string>
 #include <utility>
@@ -33,7 +27,6 @@
 
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/io/csv.hpp"
 #include "dfcouple/io/pvd.hpp"
 #include "dfcouple/io/vtk_grid.hpp"
 
@@ -128,53 +121,6 @@ private:
     std::filesystem::path dir_;
     std::string stem_;
     io::PvdWriter pvd_;
-};
-
-/// A CSV history of chosen quantities: columns "step", "time", then one per add()ed
-/// quantity, one row per record(). The file is opened (and its header written) at the
-/// first record(); add() after that is a state_error. Rows reach the file at once
-/// (a history you can follow while the run goes); close() reports a failed write.
-class History {
-public:
-    explicit History(std::filesystem::path path) : path_(std::move(path)) {}
-
-    /// A named quantity, evaluated at every record().
-    History& add(std::string name, std::function<real()> quantity) {
-        if (csv_)
-            throw state_error(fmt::format("dfcouple: fdm::History '{}': add(\"{}\") after the first record(); add "
-                                          "every quantity before recording",
-                                          path_.string(), name));
-        if (!quantity) fail_input(fmt::format("fdm::History quantity \"{}\"", name), "empty", "must be callable");
-        names_.push_back(std::move(name));
-        quantities_.push_back(std::move(quantity));
-        return *this;
-    }
-
-    /// One row: the domain's steps_taken() and time(), then each quantity.
-    template <class Domain>
-    void record(const Domain& d) {
-        if (!csv_) {
-            std::vector<std::string> cols{"step", "time"};
-            cols.insert(cols.end(), names_.begin(), names_.end());
-            csv_.emplace(path_, std::move(cols));
-        }
-        row_.assign({static_cast<real>(d.steps_taken()), d.time()});
-        for (const auto& q : quantities_) row_.push_back(q());
-        csv_->row(std::span<const real>(row_));
-    }
-    /// Closes the file; io_error naming the path if anything failed to reach it.
-    void close() {
-        if (csv_) csv_->close();
-    }
-    [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
-    [[nodiscard]] std::size_t rows() const noexcept { return csv_ ? csv_->rows() : 0; }
-
-private:
-    std::filesystem::path path_;
-    std::vector<std::string> names_;
-    std::vector<std::function<real()>> quantities_;
-    std::optional<io::CsvWriter> csv_;
-    std::vector<real> row_;
 };
 
 }  // namespace dfcouple::fdm
