@@ -23,10 +23,7 @@ namespace dfcouple::dem {
 template <class Domain>
     requires requires(const Domain& d) { d.contact_statistics().max_overlap; d.coordination_number(); }
 io::History& add_history_probes(io::History& h, const Domain& d, const std::string& prefix = "") {
-    if (!prefix.empty()) {
-        h.add(prefix + "step", [&d] { return static_cast<real>(d.step_count()); });
-        h.add(prefix + "time", [&d] { return static_cast<real>(d.time()); });
-    }
+    io::add_clock_probes(h, d, prefix);
     h.add(prefix + "kinetic_energy", [&d] { return d.kinetic_energy(); });
     h.add(prefix + "unbalanced_force_ratio", [&d] { return d.unbalanced_force_ratio(); });
     h.add(prefix + "contact_count", [&d] { return static_cast<real>(d.contact_count()); });

@@ -30,10 +30,7 @@ template <class Domain>
 template <class Domain>
     requires requires(const Domain& d) { d.unbalanced_ratio(); d.node_displacement(std::size_t{0}); }
 io::History& add_history_probes(io::History& h, const Domain& d, const std::string& prefix = "") {
-    if (!prefix.empty()) {
-        h.add(prefix + "step", [&d] { return static_cast<real>(d.steps_taken()); });
-        h.add(prefix + "time", [&d] { return static_cast<real>(d.time()); });
-    }
+    io::add_clock_probes(h, d, prefix);
     h.add(prefix + "unbalanced_ratio", [&d] { return d.unbalanced_ratio(); });
     h.add(prefix + "kinetic_energy", [&d] { return d.kinetic_energy(); });
     h.add(prefix + "max_displacement", [&d] { return max_displacement(d); });

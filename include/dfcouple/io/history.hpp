@@ -134,4 +134,16 @@ private:
     std::size_t calls_ = 0;
 };
 
+/// Adds "<prefix>step" and "<prefix>time" read from `clock` (held by reference); nothing
+/// with an empty prefix, where the writer's own step and time are taken to be the clock's.
+template <HistoryClock Clock>
+History& add_clock_probes(History& h, const Clock& clock, const std::string& prefix) {
+    if (prefix.empty()) return h;
+    if constexpr (requires { clock.step_count(); })
+        h.add(prefix + "step", [&clock] { return static_cast<real>(clock.step_count()); });
+    else
+        h.add(prefix + "step", [&clock] { return static_cast<real>(clock.steps_taken()); });
+    return h.add(prefix + "time", [&clock] { return static_cast<real>(clock.time()); });
+}
+
 }  // namespace dfcouple::io
