@@ -1,5 +1,6 @@
 #pragma once
-// dem::BondList: the contact bonds of a dem::Domain (Domain::bond, bond_touching).
+// dem::BondList: the contact bonds of a dem::Domain (Domain::bond, bond_touching), each
+// evaluated by the bond model of bond_model.hpp (the one BondedContact uses too).
 // Owns the bonded pebble pairs with their stiffnesses, strengths and last forces, and
 // the counts of broken bonds. A bond is evaluated at any gap, in tension too, until it
 // breaks at its normal (tensile) or shear strength; the pair then continues as an
@@ -19,6 +20,7 @@
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/geometry.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/bond_model.hpp"
 #include "dfcouple/dem/contact_list.hpp"
 #include "dfcouple/dem/energy_accounts.hpp"
 #include "dfcouple/dem/force_sink.hpp"
@@ -160,19 +162,11 @@ struct BondList {
             const index_t bi = P.pbody(b.i), bj = P.pbody(b.j);
             Vec2 ai, aj;
             const ContactKinematics k = P.pair_kinematics(b.i, b.j, n, overlap, ai, aj);
-            real fn = 0;
-            if (overlap > 0) {
-                law_state scratch{};
-                ContactKinematics kn0 = k;
-                kn0.displacement = Vec2::Zero();
-                fn = Law::force(law, scratch, kn0).normal;
-            } else {
-                fn = b.kn * overlap;
-            }
-            const Vec2 t = perp(n);
-            const real fs = b.fs - b.ks * k.displacement.dot(t);
-            if (!(-fn > b.normal_strength) && !(std::abs(fs) > b.shear_strength)) {
-                const Vec2 f = fn * n + fs * t;
+            const BondForces bf =
+                bond_forces<Law>(law, law_state{}, k, b.kn, b.ks, b.fs, b.normal_strength, b.shear_strength);
+            const real fn = bf.normal, fs = bf.shear;
+            if (!bf.breaks()) {
+                const Vec2 f = fn * n + fs * perp(n);
                 out.contact<false>(bi, ai, bj, aj, f);
                 if (out.S) {
                     out.S[bi].add(b.kn, b.ks, n, ai, 2);
@@ -185,7 +179,7 @@ struct BondList {
             }
             // broken: the law's evaluation, continuing from the bond's shear force
             any_broken = true;
-            if (-fn > b.normal_strength)
+            if (bf.breaks_tension)
                 ++broken_tension;
             else
                 ++broken_shear;

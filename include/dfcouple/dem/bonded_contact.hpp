@@ -30,6 +30,7 @@
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/contact/linear_contact.hpp"
+#include "dfcouple/dem/bond_model.hpp"
 #include "dfcouple/dem/timestep.hpp"
 
 namespace dfcouple::dem {
@@ -90,23 +91,16 @@ struct BondedContact {
 
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
         if (s.bond == BondStatus::bonded) {
-            real fn = 0;
-            if (k.overlap > 0) {
-                typename Base::state scratch = s.base;  // the base's normal force, its shear ignored
-                ContactKinematics kn = k;
-                kn.displacement = Vec2::Zero();
-                fn = Base::force(p.base, scratch, kn).normal;
-            } else {
-                fn = tension_stiffness(p) * k.overlap;
-            }
-            const Vec2 t = perp(k.normal);
-            const real fs = static_cast<real>(s.base.shear) - shear_stiffness(p, k) * k.displacement.dot(t);
-            if (!(-fn > p.normal_strength) && !(std::abs(fs) > p.shear_strength)) {
-                s.base.shear = fs;
+            // the bond model (bond_model.hpp); the base's state is a scratch copy for its normal force
+            const BondForces bf = bond_forces<Base>(p.base, s.base, k, tension_stiffness(p), shear_stiffness(p, k),
+                                                    static_cast<real>(s.base.shear), p.normal_strength,
+                                                    p.shear_strength);
+            if (!bf.breaks()) {
+                s.base.shear = bf.shear;
                 ContactForce out;
-                out.normal = fn;
-                out.shear = fs;
-                out.force = fn * k.normal + fs * t;
+                out.normal = bf.normal;
+                out.shear = bf.shear;
+                out.force = bf.normal * k.normal + bf.shear * perp(k.normal);
                 return out;
             }
             s.bond = BondStatus::broken;  // this evaluation is the base law's
