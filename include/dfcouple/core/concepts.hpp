@@ -258,6 +258,8 @@ concept Interface = DiscreteDomain<D> && ContinuumDomain<C> && requirement::inte
 
 /// A contact law as a policy: separate params and per-contact state, a noexcept hot
 /// function returning F^[C], the stiffness in effect, and a parameter check.
+/// Its optional hooks (force_in_frame, state.shear, shear_stiffness, params.damping,
+/// energy, dissipation) and their defaults are declared in contact_hooks.hpp.
 template <class P>
 concept ContactModel = requirement::contact_has_params<P> && requirement::contact_has_state<P> &&
                        requirement::contact_computes_force<P> && requirement::contact_reports_stiffness<P> &&
@@ -265,6 +267,8 @@ concept ContactModel = requirement::contact_has_params<P> && requirement::contac
 
 /// A constitutive law as a policy: separate params and per-zone state, a noexcept
 /// stress update, the wave modulus for the stable step, and a parameter check.
+/// Its optional hooks (prepare, the yield flag, the plastic shear) and their defaults
+/// are declared in constitutive_hooks.hpp.
 template <class P>
 concept ConstitutiveModel = requirement::constitutive_has_params<P> && requirement::constitutive_has_state<P> &&
                             requirement::constitutive_updates_stress<P> &&

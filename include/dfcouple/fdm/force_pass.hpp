@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "dfcouple/core/constitutive_hooks.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/mesh.hpp"
 
@@ -27,20 +28,9 @@ namespace dfcouple::fdm {
 /// The triangles of a zone by corner (a, b, c, d) = (0, 1, 2, 3): overlay A, then B.
 inline constexpr std::array<std::array<int, 3>, 4> zone_triangles{{{0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}}};
 
-/// The material constants the zone loop hands to Constitutive::update: the params
-/// themselves, or, when the policy has a `prepare(params)` hook (fdm::Elastic does), the
-/// constants it derives from them once per step (so that no triangle recomputes them).
-template <class C>
-struct prepared_material {
-    using type = typename C::params;
-    [[nodiscard]] static const type& get(const typename C::params& p) noexcept { return p; }
-};
-template <class C>
-    requires requires(const typename C::params& p) { C::prepare(p); }
-struct prepared_material<C> {
-    using type = decltype(C::prepare(std::declval<const typename C::params&>()));
-    [[nodiscard]] static type get(const typename C::params& p) noexcept { return C::prepare(p); }
-};
+/// The material constants the zone loop hands to Constitutive::update: the params, or
+/// the constants of the model's prepare() hook (core/constitutive_hooks.hpp).
+using hooks::prepared_material;
 
 /// The zone kernel over one constitutive, geometry and discretization policy.
 template <class Constitutive, class Geometry, class Discretization>

@@ -25,6 +25,7 @@
 
 #include <fmt/format.h>
 
+#include "dfcouple/core/constitutive_hooks.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/io/pvd.hpp"
@@ -74,14 +75,14 @@ template <class Domain>
         for (std::size_t z = 0; z < nz; ++z) material[z] = static_cast<real>(d.zone_material(z));
         w.cell_scalar("material", material);
     }
-    using State = std::decay_t<decltype(d.triangle_state(0, 0))>;
-    if constexpr (requires(const State& st) { st.elastic(); }) {
+    using Model = typename std::decay_t<decltype(d)>::constitutive_type;
+    if constexpr (hooks::has_yield_flag<Model>) {  // core/constitutive_hooks.hpp
         std::vector<real> plastic(nz);
         for (std::size_t z = 0; z < nz; ++z)
             for (int t = 0; t < 4; ++t) plastic[z] += d.triangle_state(z, t).elastic() ? 0.0 : 0.25;
         w.cell_scalar("plastic", plastic);
     }
-    if constexpr (requires(const State& st) { real(st.plastic_shear); }) {
+    if constexpr (hooks::has_plastic_shear<Model>) {
         std::vector<real> eps(nz);
         for (std::size_t z = 0; z < nz; ++z)
             for (int t = 0; t < 4; ++t) eps[z] += 0.25 * d.triangle_state(z, t).plastic_shear;
