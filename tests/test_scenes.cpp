@@ -15,6 +15,7 @@
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
 #include "dfcouple/scenes/edge_walls.hpp"
+#include "dfcouple/scenes/scene.hpp"
 #include "dfcouple/testing/balance.hpp"
 
 #include "fixtures.hpp"
@@ -215,4 +216,35 @@ TEST_CASE("edge walls: an edge group that is not a simple chain on the particle 
         CHECK(dem.wall_count() == 0);
         CHECK(iface.elements().empty());
     }
+}
+
+TEST_CASE("scenes::Scene: couples, builds its coupler at the first step, refuses late couplings and mass scaling",
+          "[scene][builder]") {
+    using S = scenes::Scene<Dem, Soil>;
+    S scene(soil_with(), dem_domain());
+    CHECK_FALSE(scene.coupler_built());
+    REQUIRE_THROWS_WITH(scene.step(1e-6), Catch::Contains("no edge group is coupled"));
+    const scenes::EdgeWalls& built =
+        scene.couple("top", wall_law, scenes::ParticleSide::right_of_edges(), {.friction = 0.0});
+    REQUIRE(built.walls.size() == nx);
+    CHECK(scene.dem().wall_contact_params().mu == 0.0);
+    // a disc resting 0.1 mm deep on the middle of wall 1: the default step is safety x the window
+    const Vec2 mid = 0.5 * (scene.soil().node_position(top(1)) + scene.soil().node_position(top(2)));
+    scene.dem().add_disc(mid + Vec2(0, R - 1e-4), R, rho);
+    const double window = scene.stable_step().window;
+    CHECK(scene.default_dt() == scene.options().safety * window);
+    S moved = std::move(scene);  // the domains live on the heap: the coupler's references survive a move
+    moved.step();
+    CHECK(moved.step_count() == 1);
+    CHECK(moved.time() == moved.options().safety * window);
+    CHECK(moved.coupler().last_exchange().continuum_impulse.y() < 0);  // the disc pushes the soil down
+    REQUIRE_THROWS_AS(moved.couple("bottom", wall_law, scenes::ParticleSide::right_of_edges()), state_error);
+    REQUIRE_THROWS_AS(moved.soil().enable_mass_scaling(), state_error);  // the soil carries coupling forces now
+    S scaled(soil_with(), dem_domain());
+    (void)scaled.couple("top", wall_law, scenes::ParticleSide::right_of_edges());
+    scaled.dem().add_disc(mid + Vec2(0, R - 1e-4), R, rho);
+    scaled.soil().enable_mass_scaling();
+    REQUIRE_THROWS_WITH(scaled.step(), Catch::Contains("mass scaled"));
+    REQUIRE_THROWS_WITH(S(soil_with(), dem_domain(), PlaneSlice{}, ShapeFunctionSplit{}, {.safety = 1.5}),
+                        Catch::Contains("SceneOptions.safety"));
 }
