@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -238,6 +239,15 @@ TEST_CASE("scenes::Scene: couples, builds its coupler at the first step, refuses
     CHECK(moved.step_count() == 1);
     CHECK(moved.time() == moved.options().safety * window);
     CHECK(moved.coupler().last_exchange().continuum_impulse.y() < 0);  // the disc pushes the soil down
+    // the balances at every exchange of 20 more steps (the disc stays on the wall)
+    testing::BalanceMonitor balance;
+    moved.coupler().set_exchange_observer(std::ref(balance));
+    for (int k = 0; k < 20; ++k) moved.step();
+    CHECK(balance.exchanges == 20);
+    CHECK(balance.loaded == 20);
+    CHECK(balance.force <= 1e-12);
+    CHECK(balance.moment <= 1e-12);
+    CHECK(balance.power <= 1e-12);
     REQUIRE_THROWS_AS(moved.couple("bottom", wall_law, scenes::ParticleSide::right_of_edges()), state_error);
     REQUIRE_THROWS_AS(moved.soil().enable_mass_scaling(), state_error);  // the soil carries coupling forces now
     S scaled(soil_with(), dem_domain());

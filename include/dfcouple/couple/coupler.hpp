@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -73,6 +74,13 @@ public:
         stiffness_.assign(nodal_.size(), 0);
     }
 
+    /// Called at every exchange: after each substep's discrete force pass, when the walls
+    /// sit on their nodes and carry the loads the continuum is about to receive (the
+    /// moment to check force, moment and power balance: testing::BalanceMonitor).
+    /// Arguments: the two domains, the interface, the substep index in [0, substeps).
+    using ExchangeObserver = std::function<void(const D&, const C&, const I&, int)>;
+    void set_exchange_observer(ExchangeObserver f) { observer_ = std::move(f); }
+
     /// The coupled stable-step estimate for the current contacts (see stable_step.hpp).
     [[nodiscard]] CoupledStableStep stable_step() const {
         for (std::size_t n : nodes_) stiffness_[n] = 0;
@@ -112,6 +120,7 @@ public:
         for (std::size_t k : nodes_) nodal_[k] = Vec2::Zero();
         for (int s = 0; s < n; ++s) {
             dtraits::compute_forces(d_);
+            if (observer_) observer_(d_, c_, i_, s);
             rec.substep_impulse += i_.accumulate_loads(d_, c_, std::span<Vec2>(nodal_), h);
             dtraits::integrate(d_, h);
         }
@@ -215,6 +224,7 @@ private:
     std::vector<Vec2> nodal_;
     std::vector<std::size_t> nodes_;
     mutable std::vector<real> stiffness_;
+    ExchangeObserver observer_;
     real time_ = 0;
     std::size_t steps_ = 0;
     ExchangeRecord last_;

@@ -4,7 +4,9 @@
 // and the nodal forces the continuum receives. Each residual is relative,
 // normalised by the sum of the magnitudes involved (not by the net sum), so that
 // cancelling loads cannot make a check flaky: 1e-12 means round-off.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -101,5 +103,36 @@ template <class I, DiscreteDomain D, ContinuumDomain C>
     }
     return out;
 }
+
+/// The worst balance residuals over a run, collected at every exchange: pass it to
+/// Coupler::set_exchange_observer (it is called with the domains, the interface and the
+/// substep index). The moment is taken about the centroid of the interface nodes, so
+/// its scale is the interface's own size.
+///
+///   testing::BalanceMonitor balance;
+///   coupler.set_exchange_observer(std::ref(balance));
+///   ... run ...
+///   CHECK(balance.force <= 1e-12);
+struct BalanceMonitor {
+    real force = 0;           ///< worst force_residual
+    real moment = 0;          ///< worst moment_residual about the nodes' centroid
+    real power = 0;           ///< worst power_residual
+    std::size_t exchanges = 0;  ///< exchanges seen
+    std::size_t loaded = 0;     ///< exchanges with at least one wall contact
+
+    template <class D, class C, class I>
+    void operator()(const D& d, const C& c, const I& interface, int /*substep*/) {
+        ++exchanges;
+        const InterfaceLoads l = interface_loads(interface, d, c);
+        if (l.applied.empty()) return;
+        ++loaded;
+        Vec2 o = Vec2::Zero();
+        for (const PointLoad& p : l.nodal) o += p.point;
+        o /= static_cast<real>(l.nodal.size());
+        force = std::max(force, force_residual(l.applied, l.nodal));
+        moment = std::max(moment, moment_residual(l.applied, l.nodal, o));
+        power = std::max(power, power_residual(l.applied, l.nodal));
+    }
+};
 
 }  // namespace dfcouple::testing
