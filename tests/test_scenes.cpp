@@ -15,6 +15,7 @@
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/scenes/block_on_layer.hpp"
 #include "dfcouple/scenes/edge_walls.hpp"
 #include "dfcouple/scenes/scene.hpp"
 #include "dfcouple/testing/balance.hpp"
@@ -257,4 +258,23 @@ TEST_CASE("scenes::Scene: couples, builds its coupler at the first step, refuses
     REQUIRE_THROWS_WITH(scaled.step(), Catch::Contains("mass scaled"));
     REQUIRE_THROWS_WITH(S(soil_with(), dem_domain(), PlaneSlice{}, ShapeFunctionSplit{}, {.safety = 1.5}),
                         Catch::Contains("SceneOptions.safety"));
+}
+
+TEST_CASE("block on a layer: the hexagonal packing and the oedometric closed forms", "[scene][builder]") {
+    // rows at y = 0.1 + 0.1 sqrt(3) k (k = 0..4) in a unit box, 5 and 4 discs of radius 0.1 alternately
+    const std::vector<Vec2> x = scenes::hex_pack(Vec2(0, 0), Vec2(1, 1), 0.1);
+    REQUIRE(x.size() == 23);
+    double closest = 1e9;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        CHECK((x[i].x() >= 0.1 - 1e-15 && x[i].x() <= 0.9 + 1e-15 && x[i].y() >= 0.1 - 1e-15 && x[i].y() <= 0.9));
+        for (std::size_t j = i + 1; j < x.size(); ++j) closest = std::min(closest, (x[i] - x[j]).norm());
+    }
+    CHECK(std::abs(closest - 0.2) <= 1e-12);
+    REQUIRE_THROWS_WITH(scenes::hex_pack(Vec2(0, 0), Vec2(0.1, 1), 0.1), Catch::Contains("hex_pack box width"));
+    // M for E = 10 MPa, nu = 0.3: 13.4615 MPa; settlement of 1 m under 10 kPa + 2000 kg/m^3 x 9.81
+    const double M = scenes::oedometric_modulus(10e6, 0.3);
+    CHECK(std::abs(M - 10e6 * 0.7 / (1.3 * 0.4)) <= 1e-9 * M);
+    CHECK(std::abs(scenes::oedometric_settlement(10e3, 1, M, 2000, 9.81) - (10e3 + 9810) / M) <= 1e-15);
+    REQUIRE_THROWS_WITH(scenes::oedometric_modulus(10e6, 0.5), Catch::Contains("oedometric_modulus nu"));
+    REQUIRE_THROWS_WITH(scenes::layer_mesh({.depth = -1}), Catch::Contains("LayerSpec.depth"));
 }
