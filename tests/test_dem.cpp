@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <string>
@@ -414,6 +415,54 @@ EnergyRun elastic_energy_run(long steps, double fac, bool check = true) {
 }
 
 }  // namespace
+
+TEST_CASE("each wall follows its own contact law: stiffness and friction per wall, kept across save and restore",
+          "[dem][walls]") {
+    // two discs pressed by delta into two walls; wall 0 uses law 0 (smooth), wall 1 law 1 (4x stiffer, mu 0.5)
+    const double delta = 1e-4, kn = 1e5;
+    Domain<> d(LinearContact::params{kn, kn, 0.5, 0});
+    d.set_wall_contact_params(LinearContact::params{kn, kn, 0, 0});
+    const std::size_t rough = d.add_wall_law(LinearContact::params{4 * kn, 4 * kn, 0.5, 0});
+    CHECK(rough == 1);
+    CHECK(d.wall_law_count() == 2);
+    const std::size_t w0 = d.add_wall(Vec2(-1, 0), Vec2(-0.1, 0));
+    const std::size_t w1 = d.add_wall(Vec2(0.1, 0), Vec2(1, 0), rough);
+    d.add_disc(Vec2(-0.5, R - delta), R, rho);
+    d.add_disc(Vec2(0.5, R - delta), R, rho);
+    d.compute_forces();
+    REQUIRE(d.wall_contacts(w0).size() == 1);
+    REQUIRE(d.wall_contacts(w1).size() == 1);
+    CHECK(std::abs(-d.wall_contacts(w0)[0].force.y() - kn * delta) <= 1e-12 * kn * delta);
+    CHECK(std::abs(-d.wall_contacts(w1)[0].force.y() - 4 * kn * delta) <= 1e-12 * kn * delta);
+    // both walls slide by 1e-5 m under their discs: shear ks dx on the rough wall (below mu Fn), none on the smooth
+    const Vec2 dx(1e-5, 0);
+    for (const std::size_t w : {w0, w1}) d.set_wall(w, {d.wall(w).a + dx, d.wall(w).b + dx, Vec2::Zero(), Vec2::Zero()});
+    d.compute_forces();
+    const double f0 = d.wall_contacts(w0)[0].force.x(), f1 = d.wall_contacts(w1)[0].force.x();
+    std::printf("[dem][walls] per-wall laws: normal %.6g N and %.6g N, shear %.3g N (smooth) and %.6g N (rough)\n",
+                -d.wall_contacts(w0)[0].force.y(), -d.wall_contacts(w1)[0].force.y(), f0, f1);
+    CHECK(std::abs(f0) <= 1e-12);
+    CHECK(std::abs(std::abs(f1) - 4 * kn * dx.x()) <= 1e-9 * 4 * kn * dx.x());
+    // the stable step sees the stiffer law: the same bodies on two law-0 walls allow a longer step
+    Domain<> soft(d);
+    soft.set_wall_law(w1, 0);
+    soft.compute_forces();
+    CHECK(soft.critical_dt() > d.critical_dt());
+    // save and restore keep the laws and each wall's index
+    const std::filesystem::path path = test::out_dir("dem_walls") / "wall_laws.state";
+    d.save(path);
+    Domain<> back(LinearContact::params{kn, kn, 0.5, 0});
+    back.restore(path);
+    CHECK(back.wall_law_count() == 2);
+    CHECK(back.wall_law(w1) == rough);
+    CHECK(back.wall_contact_params(rough).kn == 4 * kn);
+    CHECK(back.wall_contact_params(0).mu == 0);
+    // bad indices are named
+    REQUIRE_THROWS_WITH(d.add_wall(Vec2(0, 1), Vec2(1, 1), 2), Catch::Contains("add_wall law"));
+    REQUIRE_THROWS_WITH(d.set_wall_law(w0, 7), Catch::Contains("set_wall_law law"));
+    REQUIRE_THROWS_WITH(d.set_wall_law(9, 0), Catch::Contains("set_wall_law wall"));
+    REQUIRE_THROWS_AS(d.add_wall_law(LinearContact::params{-1, kn, 0.5, 0}), input_error);
+}
 
 TEST_CASE("elastic assembly without friction or damping conserves energy", "[dem][energy]") {
     const long steps = 1000;

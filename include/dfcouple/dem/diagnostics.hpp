@@ -8,6 +8,7 @@
 #include <concepts>
 #include <cstddef>
 #include <limits>
+#include <span>
 #include <type_traits>
 
 #include "dfcouple/core/concepts.hpp"
@@ -57,7 +58,7 @@ struct DemView {
     const BondList<Law>& bonds;
     const WallArrays& walls;
     const typename Law::params& law;
-    const typename Law::params& wall_law;
+    std::span<const typename Law::params> wall_laws;  ///< indexed by walls.law
 };
 
 /// sum 1/2 m |v|^2 with the stored velocities (half a step behind the positions) (J).
@@ -138,7 +139,7 @@ template <class Law>
             if (v.contacts.flags[q] == touching_bit)
                 e += Law::energy(v.law, v.contacts.pairs[q].s, pair_overlap<Law>(v.particles, v.contacts.pairs[q]));
         for (const auto& c : v.contacts.walls)
-            if (c.touching) e += Law::energy(v.wall_law, c.s, c.overlap);
+            if (c.touching) e += Law::energy(v.wall_laws[v.walls.law[c.wall]], c.s, c.overlap);
     }
     e += v.bonds.energy(v.law);
     return e;

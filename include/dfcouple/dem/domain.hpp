@@ -44,6 +44,7 @@
 #include <filesystem>
 #include <numbers>
 #include <span>
+#include <string>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -93,7 +94,7 @@ public:
     using Renumbering = dem::Renumbering;
 
     explicit Domain(law_params law, DomainOptions options = {}, damping_params damping = {})
-        : law_(law), wall_law_(law), damp_(damping), opt_(options) {
+        : law_(law), wall_laws_{law}, damp_(damping), opt_(options) {
         Law::validate(law_);
         damp_.validate();
         require_positive("DomainOptions.thickness", opt_.thickness);
@@ -148,22 +149,44 @@ public:
         return b;
     }
 
-    /// A wall from a to b (two-sided; a disc touches its face and its end points).
-    std::size_t add_wall(const Vec2& a, const Vec2& b) {
+    /// A wall from a to b (two-sided; a disc touches its face and its end points), whose
+    /// contacts follow wall law `law` (0, the default wall law, or one of add_wall_law).
+    std::size_t add_wall(const Vec2& a, const Vec2& b, std::size_t law = 0) {
         check_point("dem::Domain wall end a", a);
         check_point("dem::Domain wall end b", b);
         if (!((b - a).norm() > 0)) fail_input("dem::Domain wall length", (b - a).norm(), "must be > 0");
-        walls_.push(a, b);
+        require_index("dem::Domain::add_wall law", law, wall_laws_.size());
+        walls_.push(a, b, static_cast<std::uint32_t>(law));
         dirty_ = true;
         return walls_.size() - 1;
     }
 
-    /// Separate law parameters for pebble-wall contacts (seed Table 1 has its own wall
-    /// stiffnesses); by default they are the pebble-pebble parameters.
+    // Wall contact laws. Pebble-wall contacts have their own parameters (seed Table 1
+    // gives wall stiffnesses; a symmetry axis must be smooth while the particle-soil
+    // interface has its friction; a platen may be rough). Wall law 0 is the default of
+    // every wall; it starts as the pebble-pebble parameters.
+    /// Sets wall law 0, the law of every wall not given another one.
     void set_wall_contact_params(const law_params& p) {
         Law::validate(p);
-        wall_law_ = p;
+        wall_laws_[0] = p;
+        dirty_ = true;  // the next pass refreshes the stiffness sums of the critical step
     }
+    /// Adds a wall law; returns its index for add_wall / set_wall_law.
+    std::size_t add_wall_law(const law_params& p) {
+        Law::validate(p);
+        if (wall_laws_.size() >= (std::size_t{1} << 31)) fail_input("dem::Domain wall law count", wall_laws_.size(), "must be < 2^31");
+        wall_laws_.push_back(p);
+        return wall_laws_.size() - 1;
+    }
+    /// Wall w's contacts follow wall law `law` from the next pass on.
+    void set_wall_law(std::size_t w, std::size_t law) {
+        require_index("dem::Domain::set_wall_law wall", w, walls_.size());
+        require_index("dem::Domain::set_wall_law law", law, wall_laws_.size());
+        walls_.law[w] = static_cast<std::uint32_t>(law);
+        dirty_ = true;
+    }
+    [[nodiscard]] std::size_t wall_law_count() const noexcept { return wall_laws_.size(); }
+    [[nodiscard]] std::size_t wall_law(std::size_t w) const { return walls_.law.at(w); }
 
     /// The velocity at the next pass keeps its half-step offset from the stored one; the
     /// displacement since the last pass stays the one the old velocity made.
@@ -211,7 +234,7 @@ public:
             walls_.contacts[w].clear();
             walls_.stiffness[w] = 0;
         }
-        const PassSetup<Law> s{&law_, &wall_law_, opt_.gravity, stiff_pass_ ? stiff_.data() : nullptr,
+        const PassSetup<Law> s{&law_, wall_laws_.data(), opt_.gravity, stiff_pass_ ? stiff_.data() : nullptr,
                                opt_.correct_contact_timing && p_.last_dt > 0, opt_.energy_accounts};
         pair_pass_.pairs(p_, c_, s, energy_);
         if (!bonds_.empty())
@@ -266,11 +289,11 @@ public:
 
     /// The stability limit estimate (s), rule in timestep.hpp, from the stiffness sums
     /// of the last refreshing pass (every neighbour rebuild and every 16th pass).
-    [[nodiscard]] real critical_dt() const { return critical_step<Law>(p_, stiff_, law_, wall_law_); }
+    [[nodiscard]] real critical_dt() const { return critical_step<Law>(p_, stiff_, law_, wall_laws_); }
     /// The body that limits critical_dt().
     [[nodiscard]] std::size_t critical_body() const {
         std::size_t b = 0;
-        (void)max_omega2<Law>(p_, stiff_, law_, wall_law_, &b);
+        (void)max_omega2<Law>(p_, stiff_, law_, wall_laws_, &b);
         return b;
     }
 
@@ -304,7 +327,8 @@ public:
     [[nodiscard]] Vec2 force(std::size_t b) const { return p_.bodies.force.at(b); }
     [[nodiscard]] real torque(std::size_t b) const { return p_.bodies.torque.at(b); }
     [[nodiscard]] const law_params& contact_params() const noexcept { return law_; }
-    [[nodiscard]] const law_params& wall_contact_params() const noexcept { return wall_law_; }
+    /// Wall law `law` (0: the default wall law).
+    [[nodiscard]] const law_params& wall_contact_params(std::size_t law = 0) const { return wall_laws_.at(law); }
     [[nodiscard]] const DomainOptions& options() const noexcept { return opt_; }
     /// DomainOptions::check_stable_step after construction (the same name in fdm::Domain).
     void set_check_stable_step(bool check) noexcept { opt_.check_stable_step = check; }
@@ -450,6 +474,7 @@ public:
         Domain tmp(*this);
         io(r, tmp);
         r.end_section();
+        tmp.check_wall_laws(r.path());
         tmp.p_.update_discs();
         tmp.p_.update_inverse();
         tmp.c_.forget_span();  // the pair list is another one now
@@ -457,7 +482,7 @@ public:
     }
 
 private:
-    static constexpr std::uint32_t state_version = 7;  // 7: a section of the core state file
+    static constexpr std::uint32_t state_version = 8;  // 8: wall laws per wall
     static constexpr std::string_view state_section = "dem::Domain";
     static constexpr std::array<StateType, 2> policy_types() noexcept {
         return {{{"contact law", type_name<Law>()}, {"damping", type_name<Damping>()}}};
@@ -477,7 +502,7 @@ private:
     template <class IO, class D>
     static void io(IO& s, D& d) {
         s.value(d.law_);
-        s.value(d.wall_law_);
+        s.vector(d.wall_laws_);
         s.value(d.damp_);
         s.value(d.opt_);
         Particles::io(s, d.p_);
@@ -485,6 +510,7 @@ private:
         s.vector(d.walls_.last);
         s.vector(d.walls_.at_build);
         s.vector(d.walls_.stiffness);
+        s.vector(d.walls_.law);
         std::size_t nw = d.walls_.contacts.size();
         s.count(nw, sizeof(std::uint64_t));
         if constexpr (!std::is_const_v<D>) d.walls_.contacts.resize(static_cast<std::size_t>(nw));
@@ -500,12 +526,30 @@ private:
         s.value(d.passes_);
     }
 
+    /// A restored state's wall laws: at least one, each valid, every wall's index in range.
+    void check_wall_laws(const std::filesystem::path& path) const {
+        const auto bad = [&](const std::string& why) {
+            throw io_error(fmt::format("dfcouple: dem::Domain::restore '{}': {} (corrupt file)", path.string(), why));
+        };
+        if (wall_laws_.empty()) bad("no wall law");
+        for (std::size_t k = 0; k < wall_laws_.size(); ++k) try {
+                Law::validate(wall_laws_[k]);
+            } catch (const input_error& e) {
+                bad(fmt::format("wall law {}: {}", k, e.what()));
+            }
+        if (walls_.law.size() != walls_.size())
+            bad(fmt::format("{} wall law indices for {} walls", walls_.law.size(), walls_.size()));
+        for (std::size_t w = 0; w < walls_.size(); ++w)
+            if (walls_.law[w] >= wall_laws_.size())
+                bad(fmt::format("wall {} has law {} of {}", w, walls_.law[w], wall_laws_.size()));
+    }
+
     static void check_point(const char* field, const Vec2& x) {
         require_finite(fmt::format("{} x", field), x.x());
         require_finite(fmt::format("{} y", field), x.y());
     }
 
-    [[nodiscard]] DemView<Law> view() const noexcept { return {p_, c_, bonds_, walls_, law_, wall_law_}; }
+    [[nodiscard]] DemView<Law> view() const noexcept { return {p_, c_, bonds_, walls_, law_, wall_laws_}; }
 
     void rebuild() {
         c_.rebuild(p_, walls_, opt_.skin);
@@ -513,7 +557,8 @@ private:
         bonds_.map(c_);
     }
 
-    law_params law_, wall_law_;
+    law_params law_;
+    std::vector<law_params> wall_laws_;  ///< wall law 0 (the default) first; WallArrays::law indexes it
     [[no_unique_address]] damping_params damp_;
     DomainOptions opt_;
     Particles p_;

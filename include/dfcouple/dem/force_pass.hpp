@@ -42,7 +42,7 @@ namespace dfcouple::dem {
 template <class Law>
 struct PassSetup {
     const typename Law::params* law;       ///< pebble-pebble contacts
-    const typename Law::params* wall_law;  ///< pebble-wall contacts
+    const typename Law::params* wall_laws;  ///< pebble-wall contacts: the wall laws, indexed by WallArrays::law
     Vec2 gravity;
     BodyStiffness* stiff;  ///< the bodies' stiffness sums to refresh, or nullptr
     bool timing;           ///< the contact-timing correction (contact_timing.hpp)

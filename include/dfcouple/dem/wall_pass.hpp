@@ -43,7 +43,6 @@ public:
     void run(Particles& P, ContactList<Law>& C, WallArrays& W, const PassSetup<Law>& s, EnergyAccounts& E,
              std::size_t step, real time) {
         const ForceSink out{P.bodies.force.data(), P.bodies.torque.data(), s.stiff};
-        const law_params& law = *s.wall_law;
         std::vector<Wall>& pw = C.walls;
         std::size_t k0 = 0;
         while (k0 < pw.size()) {
@@ -65,6 +64,7 @@ public:
             for (std::size_t k = k0; k < k1; ++k) {
                 Wall& c = pw[k];
                 const WallHit& h = hits_[k - k0];
+                const law_params& law = s.wall_laws[W.law[c.wall]];
                 check_tunnelling(P, W, c, h, xp, step, time);
                 if (!h.geometry.touching || !h.keep) {
                     if (c.touching && !h.geometry.touching && s.timing) release(P, W, law, c, h, xp, r, out);

@@ -7,6 +7,7 @@
 // rule below keeps ONE contact per vertex.
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -23,16 +24,18 @@ struct WallArrays {
     std::vector<WallKinematics> at_build;  ///< at the last neighbour-list build (skin check)
     std::vector<std::vector<WallContact>> contacts;  ///< after a pass: point on the face, F^[C]
     std::vector<real> stiffness;           ///< after a pass: sum of normal contact stiffnesses (N/m)
+    std::vector<std::uint32_t> law;        ///< each wall's contact law, an index into the domain's wall laws
 
     [[nodiscard]] std::size_t size() const noexcept { return now.size(); }
 
-    void push(const Vec2& a, const Vec2& b) {
+    void push(const Vec2& a, const Vec2& b, std::uint32_t law_index = 0) {
         const WallKinematics k{a, b, Vec2::Zero(), Vec2::Zero()};
         now.push_back(k);
         last.push_back(k);
         at_build.push_back(k);
         contacts.emplace_back();
         stiffness.push_back(0);
+        law.push_back(law_index);
     }
 };
 
