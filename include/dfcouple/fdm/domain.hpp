@@ -354,6 +354,11 @@ public:
         fc_.x[i] = f.x();
         fc_.y[i] = f.y();
     }
+    /// Node i's coupling force, as the last set_coupling_force() left it (N, or N/rad).
+    [[nodiscard]] Vec2 coupling_force(std::size_t i) const {
+        require_index("fdm coupling force node", i, node_count());
+        return fc_[i];
+    }
     /// Conservative estimate of the stability limit (s): see dt_constant (with mass
     /// scaling: the scaling dt).
     [[nodiscard]] real critical_dt() const noexcept { return critical_dt_; }
