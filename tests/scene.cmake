@@ -1,3 +1,20 @@
 # The scene tests (tests/test_scenes.cpp, tests/test_scene_output.cpp, tags [scene]...; label scene).
+#
+#   scene.builder    the edge-wall builder and scenes::Scene
+#   scene.output     scenes::SceneOutput writes $DFCOUPLE_TEST_OUT/scene_output (fixture "scene_output")
+#   scene.vtk_read   reads that folder back with VTK's own readers (tests/check_scene_vtk.py;
+#                    DFCOUPLE_VTK_PYTHON comes from tests/io.cmake, included before this file)
 dfcouple_add_catch(NAME scene.builder FILTER "[scene][builder]" LABELS scene)
-dfcouple_add_catch(NAME scene.output FILTER "[scene][output]" LABELS scene io)
+dfcouple_add_catch(NAME scene.output FILTER "[scene][output]" LABELS scene io FIXTURES_SETUP scene_output)
+
+if(NOT DEFINED DFCOUPLE_VTK_PYTHON)
+  set(DFCOUPLE_VTK_PYTHON "/usr/bin/python3")
+endif()
+if(DEFINED DFCOUPLE_TEST_OUT_DIR)
+  set(_dfcouple_scene_out "${DFCOUPLE_TEST_OUT_DIR}/scene_output")
+else()
+  set(_dfcouple_scene_out "${CMAKE_CURRENT_BINARY_DIR}/out/scene_output")
+endif()
+add_test(NAME scene.vtk_read
+         COMMAND "${DFCOUPLE_VTK_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/check_scene_vtk.py" "${_dfcouple_scene_out}")
+set_tests_properties(scene.vtk_read PROPERTIES FIXTURES_REQUIRED scene_output LABELS "scene;io")
