@@ -3,6 +3,7 @@
 // the folder and the files in it; it reads the scene (the two domains, the interface,
 // the coupler) through their public API and changes nothing in them, except that its
 // construction builds the scene's coupler (the history's clock; so couple() first).
+// It holds the scene by reference: the scene must outlive it and not be moved meanwhile.
 //
 //   scenes::SceneOutput out("run", scene, {.history_every = 10, .vtk_every = 100});
 //   out.history().add("settlement", [&] { return -scene.soil().node_displacement(n).y(); });
