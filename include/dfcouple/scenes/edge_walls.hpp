@@ -68,6 +68,11 @@ struct EdgeWallOptions {
     std::optional<real> friction;
     /// Largest distance of a wall end from its node, relative to the edge length.
     real coincidence = 1e-12;
+    /// false: the parameters become the DEM's wall law 0 (the default of every wall that
+    /// has no other law, e.g. side walls of the same friction); true: the group's walls get
+    /// a wall law of their own (dem::Domain::add_wall_law), and other walls keep theirs
+    /// (e.g. a smooth symmetry axis next to a rough particle-soil interface).
+    bool own_law = false;
 };
 
 /// What build_edge_walls made. Indices k are the edges' positions in the group.
@@ -76,6 +81,7 @@ struct EdgeWalls {
     std::vector<fdm::Edge> edges;      ///< the group's edges, as given
     std::vector<std::size_t> walls;    ///< DEM wall of edge k
     std::vector<std::size_t> elements; ///< interface element of edge k
+    std::size_t law = 0;               ///< the DEM wall law of the group's walls
     std::vector<std::size_t> chain;    ///< the edges in chain order, from one end (from node_a of edge 0 when closed)
     std::vector<std::size_t> nodes;    ///< the chain's nodes in order (edges + 1 when open, edges when closed)
     bool closed = false;               ///< the chain is a loop
@@ -150,9 +156,9 @@ inline void order_chain(std::string_view group, const std::vector<fdm::Edge>& ed
 
 }  // namespace detail
 
-/// Builds the walls of edge group `group` of `soil`'s mesh in `dem`, sets the DEM's
-/// wall contact parameters to `wall_params` (with options.friction as its mu when set;
-/// the DEM has one wall law, so this sets it for all its walls) and pairs each edge with
+/// Builds the walls of edge group `group` of `soil`'s mesh in `dem`, gives them the wall
+/// contact parameters `wall_params` (with options.friction as its mu when set; as wall
+/// law 0 or, with options.own_law, as a new wall law of their own) and pairs each edge with
 /// its wall in `iface`. Positions are the nodes' current ones. See the file comment for
 /// the checks.
 template <class Law, class DDamping, class Constitutive, class Geometry, class FDamping, class Discretization,
@@ -237,13 +243,18 @@ EdgeWalls build_edge_walls(const fdm::Domain<Constitutive, Geometry, FDamping, D
     }
 
     // build: walls in group order, then the parameters and the interface elements
-    dem.set_wall_contact_params(wall_params);
+    if (options.own_law) {
+        out.law = dem.add_wall_law(wall_params);
+    } else {
+        dem.set_wall_contact_params(wall_params);
+        out.law = 0;
+    }
     out.walls.reserve(edges.size());
     out.elements.reserve(edges.size());
     for (std::size_t k = 0; k < edges.size(); ++k) {
         const fdm::Edge& e = edges[k];
         const Vec2 a = soil.node_position(e.a), b = soil.node_position(e.b);
-        const std::size_t w = dem.add_wall(a, b);
+        const std::size_t w = dem.add_wall(a, b, out.law);
         const WallKinematics& wk = dem.wall(w);
         const real tol = options.coincidence * (b - a).norm();
         if (!((wk.a - a).norm() <= tol && (wk.b - b).norm() <= tol))
