@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake make g++ clang
-  libeigen3-dev libfmt-dev catch2 libomp-dev
+  libeigen3-dev libfmt-dev catch2 libomp-dev libcli11-dev
   python3-vtk9 python3-matplotlib
 )
 

@@ -1,0 +1,255 @@
+#pragma once
+// The stone column unit cell (docs/stone-column.md; the study of
+// ../shared/seed/000_3721af2f6bcb8cc5.txt after Sivakumar et al. 2011): a granular column
+// (DEM) in soft clay (FDM, Mohr-Coulomb, undrained total stress), loaded by a rigid platen
+// on the column top.
+//
+//   scenes::StoneColumnSpec spec;                    // D = 40 mm, the seed's materials
+//   scenes::StoneColumn<fdm::Axisymmetric> cell(spec);
+//   cell.install();                                  // pack, settle under gravity (coupled)
+//   while (cell.settlement() < 0.015) cell.advance();   // the platen goes down at spec.rate
+//
+// The geometry (x the radius in axisymmetry, y up, surface at y = 0):
+//   clay   a <= x <= b, -H <= y <= 0 (a = D/2, b = cell diameter / 2), zones_r x zones_z;
+//          base fixed (rigid, rough), outer side fixed in x (a smooth rigid wall: the unit
+//          cell), top free; gravity and a geostatic initial stress (K0);
+//   column 0 <= x <= a, -H <= y <= 0: discs against a smooth axis wall at x = 0 (the slice
+//          is a diametral plane; the axis is a plane of symmetry, so no shear across it),
+//          a rough base wall, and the clay's left boundary through the interface walls
+//          (their own wall law, friction spec.interface_friction);
+//   platen a DEM wall 0 <= x <= a on the column top, moved down at spec.rate.
+// The slice: the DEM is a slice of thickness t (spec.slice_thickness); its contact forces
+// reach the clay per radian as F r / t (AxisymmetricSlice) or per unit length as F / t
+// (PlaneSlice, the plane-strain option: the column is then a strip of half width a).
+//
+// Stress on the column: the platen load over the column area,
+//   axisymmetric: P = 2 pi sum F_i x_i / t (each contact at radius x_i stands for a ring),
+//                 sigma = P / (pi a^2);
+//   plane strain: P = sum F_i / t per unit length of the strip's half, sigma = P / a.
+// It owns the cell's construction, the installation and the loading step; it touches the
+// domains only through their public API and the scene.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/core/types.hpp"
+#include "dfcouple/couple/slice.hpp"
+#include "dfcouple/couple/split.hpp"
+#include "dfcouple/dem/damping.hpp"
+#include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/packing.hpp"
+#include "dfcouple/dem/stiffness.hpp"
+#include "dfcouple/fdm/boundary.hpp"
+#include "dfcouple/fdm/damping.hpp"
+#include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/fdm/geometry.hpp"
+#include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
+#include "dfcouple/scenes/scene.hpp"
+
+namespace dfcouple::scenes {
+
+struct StoneColumnSpec {
+    // the cell (m)
+    real column_diameter = 0.040;  ///< D
+    real cell_diameter = 0.300;    ///< 2 b
+    real height = 0.400;           ///< H, the clay depth and the column length
+    // the clay (seed: E = 4000 kPa, nu = 0.4, c_u = 20 kPa, phi = 0, gamma = 15 kN/m^3)
+    real clay_E = 4e6, clay_nu = 0.4, clay_cu = 20e3;
+    real clay_unit_weight = 15e3;  ///< gamma (N/m^3); density gamma / g
+    real k0 = 0.4 / 0.6;           ///< geostatic K0 (nu / (1 - nu), one-dimensional elastic loading)
+    real zone_size = 0.005;        ///< target zone size (m); zones_r, zones_z follow
+    // the column (seed Table 1, PFC 4 per-entity stiffnesses combined in series)
+    real particle_kn = 0.42e7, particle_ks = 0.21e7;  ///< per ball (N/m)
+    real wall_kn = 1e7, wall_ks = 1e7;                ///< per wall (N/m)
+    real friction = 0.75;                             ///< particle-particle and on the base and platen
+    real interface_friction = 0.5;                    ///< particle-clay (not in the seed)
+    real d_min = 2.5e-3, d_max = 3.0e-3;              ///< particle diameters (m), uniform
+    real grain_density = 2650;                        ///< kg/m^3
+    real porosity = 0.20;                             ///< of the installed column (2D)
+    real slice_thickness = 0.040;                     ///< t (m)
+    real gravity = 9.81;
+    // loading
+    real rate = 0.02;            ///< platen speed (m/s)
+    real safety = 0.5;           ///< dt = safety x the coupled stable window
+    std::uint64_t seed = 1;
+
+    void validate() const {
+        require_positive("StoneColumnSpec.column_diameter", column_diameter);
+        require_positive("StoneColumnSpec.cell_diameter", cell_diameter);
+        if (!(column_diameter < cell_diameter))
+            fail_input("StoneColumnSpec.column_diameter", column_diameter,
+                       fmt::format("must be below the cell diameter {}", cell_diameter));
+        require_positive("StoneColumnSpec.height", height);
+        require_positive("StoneColumnSpec.clay_E", clay_E);
+        require_positive("StoneColumnSpec.clay_cu", clay_cu);
+        require_positive("StoneColumnSpec.clay_unit_weight", clay_unit_weight);
+        require_non_negative("StoneColumnSpec.k0", k0);
+        require_positive("StoneColumnSpec.zone_size", zone_size);
+        if (!(zone_size <= 0.5 * (cell_diameter - column_diameter) / 2))
+            fail_input("StoneColumnSpec.zone_size", zone_size, "must give at least two zones across the clay");
+        require_positive("StoneColumnSpec.d_min", d_min);
+        if (!(d_max >= d_min)) fail_input("StoneColumnSpec.d_max", d_max, fmt::format("must be >= d_min = {}", d_min));
+        if (!(d_max < column_diameter / 4))
+            fail_input("StoneColumnSpec.d_max", d_max, "must be below a quarter of the column diameter");
+        require_non_negative("StoneColumnSpec.friction", friction);
+        require_non_negative("StoneColumnSpec.interface_friction", interface_friction);
+        require_positive("StoneColumnSpec.grain_density", grain_density);
+        if (!(porosity > 0.12 && porosity < 0.5))
+            fail_input("StoneColumnSpec.porosity", porosity, "must lie in (0.12, 0.5) for a 2D disc packing");
+        require_positive("StoneColumnSpec.slice_thickness", slice_thickness);
+        require_non_negative("StoneColumnSpec.gravity", gravity);
+        require_positive("StoneColumnSpec.rate", rate);
+        if (!(safety > 0 && safety <= 1)) fail_input("StoneColumnSpec.safety", safety, "must lie in (0, 1]");
+    }
+    [[nodiscard]] real radius() const noexcept { return column_diameter / 2; }
+    [[nodiscard]] real outer_radius() const noexcept { return cell_diameter / 2; }
+};
+
+/// The cell in geometry G (fdm::Axisymmetric, the unit cell; fdm::PlaneStrain, a strip).
+template <class G>
+class StoneColumn {
+public:
+    using Grains = dem::Domain<LinearContact, dem::LocalDamping>;
+    using Clay = fdm::Domain<fdm::MohrCoulomb, G, fdm::LocalDamping>;
+    using Slice = std::conditional_t<G::axisymmetric, AxisymmetricSlice, PlaneSlice>;
+    using SceneType = Scene<Grains, Clay, ShapeFunctionSplit, Slice>;
+
+    explicit StoneColumn(const StoneColumnSpec& spec) : spec_((spec.validate(), spec)), scene_(make_scene(spec)) {
+        const dem::SeriesContactParams pc = contact_params(spec_);
+        Grains& d = scene_.dem();
+        const real a = spec_.radius(), H = spec_.height;
+        // walls: the smooth axis, the rough base, the interface (own law), then the platen
+        const std::size_t smooth = d.add_wall_law({pc.wall.kn, pc.wall.ks, 0, 0});
+        axis_ = d.add_wall(Vec2(0, -H), Vec2(0, 0.5 * H), smooth);
+        base_ = d.add_wall(Vec2(0, -H), Vec2(a, -H));
+        LinearContact::params iface = pc.wall;
+        iface.mu = spec_.interface_friction;
+        EdgeWallOptions eo;
+        eo.own_law = true;
+        (void)scene_.couple("left", iface, ParticleSide::right_of_edges(), eo);
+        platen_ = d.add_wall(Vec2(0, 0.5 * H), Vec2(a, 0.5 * H));  // placed on the column top by install()
+    }
+
+    /// Packs the column by radius expansion to spec.porosity, then settles it coupled to
+    /// the clay under gravity until both unbalanced ratios are below `ratio`; the platen
+    /// then sits on the column's top. Returns the settling's result.
+    EquilibriumResult install(real ratio = 1e-3, std::size_t max_steps = 200000) {
+        const real a = spec_.radius(), H = spec_.height;
+        dem::PackingSpec ps;
+        ps.polygon = {Vec2(0, -H), Vec2(a, -H), Vec2(a, 0), Vec2(0, 0)};
+        const real rmin = spec_.d_min / 2, rmax = spec_.d_max / 2;
+        const real mean_r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3;
+        ps.count = static_cast<std::size_t>(std::lround((1 - spec_.porosity) * a * H / (std::numbers::pi * mean_r2)));
+        ps.rmin = rmin;
+        ps.rmax = rmax;
+        ps.seed = spec_.seed;
+        packing_ = dem::pack_by_expansion(ps, spec_.porosity);
+        Grains& d = scene_.dem();
+        d.reserve(packing_.centres.size());
+        for (std::size_t k = 0; k < packing_.centres.size(); ++k)
+            d.add_disc(packing_.centres[k], packing_.radii[k], spec_.grain_density);
+        d.compute_forces();  // the packing's contacts into the stiffness sums before the first step is chosen
+        const EquilibriumResult r = scene_.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50});
+        platen_y_ = column_top();
+        set_platen(platen_y_, 0);
+        platen_y0_ = platen_y_;
+        return r;
+    }
+
+    /// One coupled step with the platen moving down at spec.rate.
+    void advance() {
+        dt_ = scene_.default_dt();  // contacts form as the column is loaded: the window is taken afresh
+        platen_y_ -= spec_.rate * dt_;
+        set_platen(platen_y_, spec_.rate);
+        scene_.step(dt_);
+    }
+
+    /// The platen's travel since installation (m).
+    [[nodiscard]] real settlement() const noexcept { return platen_y0_ - platen_y_; }
+    /// The platen load (N): the whole column's in axisymmetry, per unit length of the
+    /// half strip in plane strain (see the file comment).
+    [[nodiscard]] real platen_load() const {
+        real p = 0;
+        for (const WallContact& c : scene_.dem().wall_contacts(platen_))
+            p += G::axisymmetric ? 2 * std::numbers::pi * c.force.y() * c.point.x() / spec_.slice_thickness
+                                 : c.force.y() / spec_.slice_thickness;
+        return p;
+    }
+    /// The vertical stress on the column (Pa): platen load / column area.
+    [[nodiscard]] real column_stress() const {
+        const real a = spec_.radius();
+        return G::axisymmetric ? platen_load() / (std::numbers::pi * a * a) : platen_load() / a;
+    }
+    /// The highest particle top (m).
+    [[nodiscard]] real column_top() const {
+        const Grains& d = scene_.dem();
+        real top = -spec_.height;
+        for (std::size_t p = 0; p < d.pebble_count(); ++p)
+            top = std::max(top, d.pebble_positions()[p].y() + d.pebble_radii()[p]);
+        return top;
+    }
+
+    [[nodiscard]] SceneType& scene() noexcept { return scene_; }
+    [[nodiscard]] const SceneType& scene() const noexcept { return scene_; }
+    [[nodiscard]] const StoneColumnSpec& spec() const noexcept { return spec_; }
+    [[nodiscard]] const dem::Packing& packing() const noexcept { return packing_; }
+    [[nodiscard]] std::size_t platen_wall() const noexcept { return platen_; }
+    [[nodiscard]] std::size_t axis_wall() const noexcept { return axis_; }
+    [[nodiscard]] real dt() const noexcept { return dt_; }
+
+    /// The contact parameters of spec (PFC 4's series rule, dem/stiffness.hpp).
+    [[nodiscard]] static dem::SeriesContactParams contact_params(const StoneColumnSpec& s) {
+        return dem::pfc_series_params({s.particle_kn, s.particle_ks}, {s.wall_kn, s.wall_ks}, s.friction);
+    }
+
+private:
+    static SceneType make_scene(const StoneColumnSpec& s) {
+        const real a = s.radius(), b = s.outer_radius(), H = s.height;
+        const auto nr = static_cast<std::size_t>(std::max<long>(2, std::lround((b - a) / s.zone_size)));
+        const auto nz = static_cast<std::size_t>(std::max<long>(2, std::lround(H / s.zone_size)));
+        std::vector<real> xs, ys;
+        for (std::size_t i = 0; i <= nr; ++i) xs.push_back(a + (b - a) * static_cast<real>(i) / static_cast<real>(nr));
+        for (std::size_t j = 0; j <= nz; ++j) ys.push_back(-H + H * static_cast<real>(j) / static_cast<real>(nz));
+        xs.back() = b;
+        ys.back() = 0;
+        const real rho = s.clay_unit_weight / (s.gravity > 0 ? s.gravity : 9.81);
+        Clay clay(fdm::rectangle_grid(xs, ys),
+                  {.E = s.clay_E, .nu = s.clay_nu, .cohesion = s.clay_cu, .friction = 0, .dilation = 0}, rho);
+        clay.fix("bottom", fdm::Fix::xy);
+        clay.fix("right", fdm::Fix::x);
+        clay.set_gravity(Vec2(0, -s.gravity));
+        clay.initialize_stress(fdm::geostatic_stress(rho * s.gravity, 0, s.k0));
+        const dem::SeriesContactParams pc = contact_params(s);
+        dem::DomainOptions o;
+        o.thickness = s.slice_thickness;
+        o.gravity = Vec2(0, -s.gravity);
+        o.energy_accounts = false;
+        Grains grains(pc.particle, o);
+        grains.set_wall_contact_params(pc.wall);
+        return SceneType(std::move(clay), std::move(grains), Slice{s.slice_thickness}, ShapeFunctionSplit{},
+                         SceneOptions{.coupler = {}, .safety = s.safety});
+    }
+
+    void set_platen(real y, real v) {
+        const real a = spec_.radius();
+        scene_.dem().set_wall(platen_, {Vec2(0, y), Vec2(a, y), Vec2(0, -v), Vec2(0, -v)});
+    }
+
+    StoneColumnSpec spec_;
+    SceneType scene_;
+    dem::Packing packing_;
+    std::size_t axis_ = 0, base_ = 0, platen_ = 0;
+    real platen_y_ = 0, platen_y0_ = 0, dt_ = 0;
+};
+
+}  // namespace dfcouple::scenes
