@@ -159,6 +159,34 @@ TEST_CASE("coupled stable-step estimate is conservative and within a factor 2 of
     }
 }
 
+TEST_CASE("the coupled stable step sees the slice: a wall's stiffness reaches the nodes as k / t or k r / t",
+          "[couple][coupler]") {
+    // one disc resting on a wall whose nodes hang on springs; the same scene with slices t = 1, 0.25 and an
+    // axisymmetric slice at radius 0.5 .. 0.6 (factor 0.6 / t on the edge's outer node)
+    const auto omega_i2 = [](auto slice, double x0) {
+        DiscWallDomain dem(LinearContact::params{kn, 0.5 * kn, 0.5, 0}, Vec2(0, -g));
+        SpringNodes fdm;
+        fdm.add_node(Vec2(x0, 0), 10, Vec2(1e4, 1e4));
+        fdm.add_node(Vec2(x0 + 0.1, 0), 10, Vec2(1e4, 1e4));
+        dem.add_wall(Vec2(x0, 0), Vec2(x0 + 0.1, 0));
+        dem.add_disc(Vec2(x0 + 0.05, r - 1e-4), r, m);
+        dem.compute_forces();
+        EdgeWallInterface<ShapeFunctionSplit, decltype(slice)> iface({}, slice);
+        iface.add(0, 1, 0);
+        Coupler cpl(dem, fdm, iface);
+        return cpl.stable_step().interface_omega2;
+    };
+    const double w1 = omega_i2(PlaneSlice{1.0}, 0.0);
+    const double wq = omega_i2(PlaneSlice{0.25}, 0.0);
+    const double wa = omega_i2(AxisymmetricSlice{0.25}, 0.5);
+    std::printf("[couple] slice stiffness: omega_I^2 %.6g (t = 1), %.6g (t = 0.25), %.6g (axisymmetric, r <= 0.6, t = "
+                "0.25) 1/s^2\n",
+                w1, wq, wa);
+    REQUIRE(w1 > 0);
+    CHECK(std::abs(wq / w1 - 4) <= 1e-12);
+    CHECK(std::abs(wa / w1 - 0.6 / 0.25) <= 1e-12);
+}
+
 TEST_CASE("exchange conserves momentum and hands over exactly the substep impulses", "[couple][coupler]") {
     for (int n : {1, 4, 16}) {
         // free nodes, no gravity: a disc flies into the wall and bounces off

@@ -249,6 +249,22 @@ TEST_CASE("scenes::Scene: couples, builds its coupler at the first step, refuses
     CHECK(balance.force <= 1e-12);
     CHECK(balance.moment <= 1e-12);
     CHECK(balance.power <= 1e-12);
+    // with own_law the group's walls get a wall law of their own; law 0 (other walls) keeps its friction
+    {
+        Soil soil2 = soil_with();
+        Dem dem2 = dem_domain();
+        EdgeWallInterface<> iface2;
+        scenes::EdgeWallOptions own;
+        own.friction = 0.9;
+        own.own_law = true;
+        const scenes::EdgeWalls b2 =
+            scenes::build_edge_walls(soil2, dem2, iface2, "top", wall_law, scenes::ParticleSide::right_of_edges(), own);
+        CHECK(b2.law == 1);
+        CHECK(dem2.wall_law_count() == 2);
+        CHECK(dem2.wall_contact_params(1).mu == 0.9);
+        CHECK(dem2.wall_contact_params(0).mu == dem_domain().wall_contact_params(0).mu);
+        for (const std::size_t w : b2.walls) CHECK(dem2.wall_law(w) == 1);
+    }
     REQUIRE_THROWS_AS(moved.couple("bottom", wall_law, scenes::ParticleSide::right_of_edges()), state_error);
     REQUIRE_THROWS_AS(moved.soil().enable_mass_scaling(), state_error);  // the soil carries coupling forces now
     S scaled(soil_with(), dem_domain());

@@ -85,7 +85,9 @@ public:
     [[nodiscard]] CoupledStableStep stable_step() const {
         for (std::size_t n : nodes_) stiffness_[n] = 0;
         for (const InterfaceElement& e : i_.elements()) {
-            const real k = dtraits::wall_stiffness(d_, e.wall);
+            real k = dtraits::wall_stiffness(d_, e.wall);
+            // a slice's forces reach the nodes scaled (F / t, or F r / t per radian): so does its stiffness
+            if constexpr (requires { i_.stiffness_factor(c_, e); }) k *= i_.stiffness_factor(c_, e);
             stiffness_[e.node_a] += k;
             stiffness_[e.node_b] += k;
         }

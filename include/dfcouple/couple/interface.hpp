@@ -71,6 +71,16 @@ public:
         }
     }
 
+    /// How much a wall's contact stiffness k (of the discrete slice) stiffens its nodes:
+    /// the slice factor, the largest over the edge's two nodes (1/t in plane strain, r/t
+    /// per radian in axisymmetry). The coupled stable step takes k x this on a node.
+    template <ContinuumDomain C>
+    [[nodiscard]] real stiffness_factor(const C& c, const InterfaceElement& e) const {
+        using ctraits = continuum_traits<C>;
+        return std::max(slice_.factor(ctraits::node_position(c, e.node_a)),
+                        slice_.factor(ctraits::node_position(c, e.node_b)));
+    }
+
     /// Continuum -> discrete: each wall takes its nodes' positions and velocities (the
     /// nodal velocities of seed Eq. 5, which the wall interpolates at its contacts).
     template <ContinuumDomain C, DiscreteDomain D>

@@ -6,8 +6,9 @@
 //   omega_C^2 + omega_I^2 + omega_D^2,
 // omega_C = 2 / dt_C (continuum alone), omega_D = 2 / dt_D (discrete alone, walls
 // rigid), omega_I^2 = max over interface nodes of K_node / M_node (the wall contact
-// stiffness acting on the nodal mass). For one particle on one wall this is the
-// trace of the 2x2 system, an upper bound of its largest eigenvalue.
+// stiffness acting on the nodal mass, scaled as the slice scales the forces: k / t in
+// plane strain, k r / t per radian in axisymmetry). For one particle on one wall this
+// is the trace of the 2x2 system, an upper bound of its largest eigenvalue.
 //
 // With n > 1 substeps (the impulse splitting of couple/coupler.hpp) the window dt
 // must also stay clear of the splitting's resonance with the fastest wall contact
