@@ -132,6 +132,9 @@ public:
             if (parts_->iface.elements().empty())
                 throw state_error("dfcouple: scenes::Scene: no edge group is coupled; call couple() before stepping");
             parts_->coupler.emplace(parts_->dem, parts_->soil, parts_->iface, opt_.coupler);
+            // a force pass now: the DEM's step estimate needs the stiffness sums of the contacts
+            // the particles start with (before any pass it assumes one contact a body)
+            parts_->dem.compute_forces();
         }
         return *parts_->coupler;
     }
