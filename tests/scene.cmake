@@ -18,3 +18,6 @@ endif()
 add_test(NAME scene.vtk_read
          COMMAND "${DFCOUPLE_VTK_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/check_scene_vtk.py" "${_dfcouple_scene_out}")
 set_tests_properties(scene.vtk_read PROPERTIES FIXTURES_REQUIRED scene_output LABELS "scene;io")
+
+# The axisymmetric slice (tests/test_axisymmetric_slice.cpp): the oedometer and the rigid block.
+dfcouple_add_catch(NAME scene.axisymmetric FILTER "[scene][axisymmetric]" LABELS scene)
