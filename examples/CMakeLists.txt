@@ -12,7 +12,7 @@ endforeach()
 # The tours check their own results against closed forms (exit code): run them as
 # tests when the test suite is built too.
 if(DFCOUPLE_BUILD_TESTS)
-  set(_dfcouple_example_labels main=couple contact_law=dem constitutive_model=fdm)
+  set(_dfcouple_example_labels main=couple contact_law=dem constitutive_model=fdm block_on_layer=scene)
   foreach(pair IN LISTS _dfcouple_example_labels)
     string(REPLACE "=" ";" pair "${pair}")
     list(GET pair 0 stem)
