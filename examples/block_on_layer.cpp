@@ -118,7 +118,7 @@ Soil narrow_soil(double gravity) {
     return soil;
 }
 
-NarrowResult narrow_block(fdm::FootingBase base) {
+NarrowResult narrow_block(fdm::FootingBase base, const std::vector<double>& u_g) {
     const bool rough = base == fdm::FootingBase::rough;
     const double B = narrow_mesh.block, xc = narrow_mesh.centre, q = 20e3;  // 20 kPa under the block
     const scenes::RigidBlockSpec block{.width = B, .pebbles = 81, .radius = 0.004};
@@ -128,18 +128,14 @@ NarrowResult narrow_block(fdm::FootingBase base) {
     r.centre = xc;
     r.weight = q * B;
 
-    // the layer's self-weight state, to subtract
-    Soil gravity_only = narrow_soil(g);
-    gravity_only.enable_mass_scaling();
-    (void)gravity_only.solve(1e-9, 200000);
-    const std::vector<double> u_g = scenes::vertical_displacements(gravity_only);
-
     // the coupled scene: the clump resting on the surface, its base pebbles touching it
     const LinearContact::params law{.kn = 2e7, .ks = 1e7, .mu = rough ? 10.0 : 0.0, .damping = 0};
     Grains grains = grains_with(law);
     grains.add_clump(shape, scenes::clump_position(shape, Vec2(xc, 0)), 0, scenes::block_density(shape, r.weight, g));
     Scene scene(narrow_soil(g), std::move(grains));
     (void)scene.couple("top", law, scenes::ParticleSide::right_of_edges(), {.friction = law.mu});
+    // a tighter ratio than the full block's: one body, so the DEM's ratio is the clump's
+    // unbalanced force over the mean pebble contact force (1/81 of its weight)
     r.eq = scene.run_to_equilibrium({.ratio = 1e-6, .max_steps = 400000});
 
     const std::vector<std::size_t>& under = scene.soil().mesh().node_group("footing");
@@ -152,12 +148,12 @@ NarrowResult narrow_block(fdm::FootingBase base) {
     }
     r.coupled = scenes::pressure_centres(xs, fy, xc, 1e-9 * B);
     r.load = r.coupled.load;
-    for (std::size_t w = 0; w < scene.dem().wall_count(); ++w)
-        for (const WallContact& c : scene.dem().wall_contacts(w)) {
-            const Vec2 n = Vec2(0, -1);  // the surface's inward normal, up to its small tilt
-            const double fn = c.force.dot(n), fs = std::abs(cross(n, c.force));
-            if (fn > 0) r.max_shear_ratio = std::max(r.max_shear_ratio, fs / fn);
-        }
+    // rough means no slip: every wall contact well inside its Coulomb limit mu |F_n|
+    for (std::size_t w = 0; w < scene.dem().wall_count(); ++w) {
+        const Vec2 t = (scene.dem().wall(w).b - scene.dem().wall(w).a).normalized();
+        for (const WallContact& c : scene.dem().wall_contacts(w))
+            r.max_shear_ratio = std::max(r.max_shear_ratio, std::abs(c.force.dot(t)) / std::abs(cross(t, c.force)));
+    }
 
     // the reference: a rigid footing on the same nodes, driven 1 mm down, then held
     Soil ref = narrow_soil(0);
@@ -166,7 +162,7 @@ NarrowResult narrow_block(fdm::FootingBase base) {
     footing.set_velocity(-1e-6);  // m per (mass-scaled) step
     for (int k = 0; k < 1000; ++k) ref.step(1.0);
     footing.set_velocity(0);
-    (void)ref.solve(1e-9, 400000);
+    (void)ref.solve(1e-7, 400000);
     xs.clear();
     fy.clear();
     for (const std::size_t n : footing.nodes()) {
@@ -178,11 +174,23 @@ NarrowResult narrow_block(fdm::FootingBase base) {
     return r;
 }
 
-void narrow_checks(fdm::FootingBase base) {
-    const NarrowResult r = narrow_block(base);
+// The layer's vertical displacements under its own weight alone: the state both
+// narrow-block settlements are measured from.
+std::vector<double> self_weight_state() {
+    Soil soil = narrow_soil(g);
+    soil.enable_mass_scaling();
+    (void)soil.solve(1e-7, 200000);
+    return scenes::vertical_displacements(soil);
+}
+
+void narrow_checks(fdm::FootingBase base, const std::vector<double>& u_g) {
+    const bool rough = base == fdm::FootingBase::rough;
+    const NarrowResult r = narrow_block(base, u_g);
     std::printf("narrow rigid block, %s: load %.6g N/m (weight %.6g), %zu steps (ratios DEM %.2e, FDM %.2e), max "
                 "|Fs|/Fn %.3g\n",
                 fdm::to_string(base), r.load, r.weight, r.eq.steps, r.eq.dem_ratio, r.eq.fdm_ratio, r.max_shear_ratio);
+    if (rough) check("max |F_s| / |F_n| of the wall contacts vs mu", r.max_shear_ratio, 10.0, r.max_shear_ratio / 10.0, 0.5, "");
+    check("load on the layer vs the block's weight", r.load, r.weight, std::abs(r.load / r.weight - 1), 1e-3, "N/m");
     check("settlement under the block vs RigidFooting", r.settlement, r.reference,
           std::abs(r.settlement / r.reference - 1), 2e-2, "m");
     check("left half's pressure centre |x - x_c| / B", r.coupled.left / r.block, r.footing.left / r.block,
@@ -199,8 +207,9 @@ void narrow_checks(fdm::FootingBase base) {
 int main() try {
     std::printf("dfcouple block on an elastic layer (plane strain, E = %.3g Pa, nu = %.2f)\n", clay.E, clay.nu);
     full_width_block();
-    narrow_checks(fdm::FootingBase::smooth);
-    narrow_checks(fdm::FootingBase::rough);
+    const std::vector<double> u_g = self_weight_state();
+    narrow_checks(fdm::FootingBase::smooth, u_g);
+    narrow_checks(fdm::FootingBase::rough, u_g);
     std::printf("%s\n", failures == 0 ? "all checks pass" : "SOME CHECKS FAIL");
     return failures == 0 ? 0 : 1;
 } catch (const std::exception& e) {

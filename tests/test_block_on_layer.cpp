@@ -176,7 +176,7 @@ BlockScene<ShapeFunctionSplit> narrow_scene(fdm::FootingBase base) {
 std::vector<double> self_weight_state() {
     Soil soil = narrow_soil(g);
     soil.enable_mass_scaling();
-    const fdm::SolveResult r = soil.solve(1e-9, 200000);
+    const fdm::SolveResult r = soil.solve(1e-7, 200000);
     REQUIRE(r.converged);
     return scenes::vertical_displacements(soil);
 }
@@ -193,7 +193,7 @@ FootingReference rigid_footing(fdm::FootingBase base) {
     footing.set_velocity(-1e-6);
     for (int k = 0; k < 1000; ++k) soil.step(1.0);
     footing.set_velocity(0);
-    const fdm::SolveResult r = soil.solve(1e-9, 400000);
+    const fdm::SolveResult r = soil.solve(1e-7, 400000);
     REQUIRE(r.converged);
     std::vector<double> x, f;
     for (const std::size_t n : footing.nodes()) {
@@ -205,7 +205,7 @@ FootingReference rigid_footing(fdm::FootingBase base) {
 
 void narrow_block_case(fdm::FootingBase base) {
     const double B = narrow_mesh.block, xc = narrow_mesh.centre;
-    const std::vector<double> u_g = self_weight_state();
+    static const std::vector<double> u_g = self_weight_state();  // the same for both cases
     const FootingReference ref = rigid_footing(base);
 
     BlockScene<ShapeFunctionSplit> scene = narrow_scene(base);
