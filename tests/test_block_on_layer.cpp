@@ -335,3 +335,75 @@ TEST_CASE("block on a layer: a narrow rough rigid block (no slip) settles and lo
           "[scene][block]") {
     narrow_block_case(fdm::FootingBase::rough);
 }
+
+TEST_CASE("block parts: the layer meshed under a narrow block, the rigid block clump resting on a point, the pressure "
+          "centres, and their refusals",
+          "[scene][block]") {
+    // the mesh: fine zones of h over the block and 0.2 m beyond, the footing's 21 nodes on [0.8, 1.2]
+    const fdm::Mesh m = scenes::block_layer_mesh(narrow_layer, narrow_mesh);
+    const std::vector<std::size_t>& foot = m.node_group("footing");
+    REQUIRE(foot.size() == 21);
+    for (std::size_t k = 0; k < foot.size(); ++k) {
+        CHECK(std::abs(m.node(foot[k]).x() - (0.8 + 0.02 * static_cast<double>(k))) <= 1e-12);
+        CHECK(m.node(foot[k]).y() == 0);
+    }
+    double xmin = 1e9, xmax = -1e9, ymin = 1e9, hmin = 1e9, hmax_fine = 0;
+    for (const Vec2& x : m.nodes()) {
+        xmin = std::min(xmin, x.x());
+        xmax = std::max(xmax, x.x());
+        ymin = std::min(ymin, x.y());
+    }
+    for (const fdm::Quad& q : m.zones()) {
+        const double w = m.node(q[1]).x() - m.node(q[0]).x();
+        hmin = std::min(hmin, w);
+        if (m.node(q[0]).x() >= 0.6 - 1e-12 && m.node(q[1]).x() <= 1.4 + 1e-12) hmax_fine = std::max(hmax_fine, w);
+    }
+    CHECK(xmin == 0);
+    CHECK(xmax == 2);
+    CHECK(ymin == -1);
+    CHECK(std::abs(hmin - 0.02) <= 1e-12);
+    CHECK(std::abs(hmax_fine - 0.02) <= 1e-12);
+
+    // the clump: 81 pebbles from -B/2 to B/2, resting on (1, 0) with zero overlap; its weight as asked
+    const dem::ClumpTemplate shape = scenes::rigid_block(narrow_block);
+    REQUIRE(shape.pebbles.size() == 81);
+    Grains grains = grains_with(LinearContact::params{1e6, 5e5, 0, 0});
+    const double rho = scenes::block_density(shape, 8000, g);
+    grains.add_clump(shape, scenes::clump_position(shape, Vec2(1, 0)), 0, rho);
+    CHECK(test::rel(grains.mass(0) * g, 8000) <= 1e-14);
+    double lowest = 1e9, left = 1e9, right = -1e9;
+    for (std::size_t p = 0; p < grains.pebble_count(); ++p) {
+        lowest = std::min(lowest, grains.pebble_positions()[p].y() - grains.pebble_radii()[p]);
+        left = std::min(left, grains.pebble_positions()[p].x());
+        right = std::max(right, grains.pebble_positions()[p].x());
+    }
+    CHECK(std::abs(lowest) <= 1e-15);
+    CHECK(std::abs(left - 0.8) <= 1e-15);
+    CHECK(std::abs(right - 1.2) <= 1e-15);
+
+    // the centres: a uniform pressure's half centres are at B/4 (trapezoidal nodal loads)
+    std::vector<double> x, f;
+    for (int k = 0; k <= 20; ++k) {
+        x.push_back(0.8 + 0.02 * k);
+        f.push_back(k == 0 || k == 20 ? 0.5 : 1.0);
+    }
+    const scenes::PressureCentres u = scenes::pressure_centres(x, f, 1.0, 1e-9);
+    CHECK(std::abs(u.left - 0.1) <= 1e-12);
+    CHECK(std::abs(u.right - 0.1) <= 1e-12);
+    CHECK(std::abs(u.net - 1.0) <= 1e-12);
+    CHECK(std::abs(u.load - 20) <= 1e-12);
+
+    REQUIRE_THROWS_WITH(scenes::block_layer_mesh(narrow_layer, {.centre = 1, .block = 0.41, .h = 0.02}),
+                        Catch::Contains("BlockMeshSpec.block") && Catch::Contains("whole number of zones"));
+    REQUIRE_THROWS_WITH(scenes::block_layer_mesh(narrow_layer, {.centre = 0.3, .block = 0.4, .h = 0.02}),
+                        Catch::Contains("BlockMeshSpec.centre"));
+    REQUIRE_THROWS_WITH(scenes::block_layer_mesh(narrow_layer, {.fine_depth = 0.99}),
+                        Catch::Contains("BlockMeshSpec.fine_depth"));
+    REQUIRE_THROWS_WITH(scenes::rigid_block({.width = 0.4, .pebbles = 81, .radius = 0.002}),
+                        Catch::Contains("RigidBlockSpec.radius") && Catch::Contains("0.002"));
+    REQUIRE_THROWS_WITH(scenes::rigid_block({.pebbles = 1}), Catch::Contains("RigidBlockSpec.pebbles"));
+    REQUIRE_THROWS_WITH(scenes::add_side_walls(grains, full_layer, 0.0), Catch::Contains("add_side_walls height"));
+    REQUIRE_THROWS_WITH(scenes::pressure_centres(x, std::vector<double>(3, 1.0), 1.0, 1e-9),
+                        Catch::Contains("pressure_centres loads size"));
+    REQUIRE_THROWS_WITH(scenes::block_density(shape, -1, g), Catch::Contains("block_density weight"));
+}
