@@ -324,6 +324,34 @@ TEST_CASE("block on a layer: the full-width block through the Omega split keeps 
     CHECK(power.mismatch <= 1e-12);
 }
 
+TEST_CASE("block on a layer: with a frictional interface the Omega split's power defect, now carried by the shear "
+          "forces, still equals docs/coupling.md's expression",
+          "[scene][block]") {
+    // mu = 0.5 on the interface and so on the side walls (one wall law): the walls then
+    // carry part of the weight, so only the balances are checked, over the settling
+    // transient (1500 steps), where the contacts shear and the edges stretch
+    BlockScene<OmegaSplit> scene = full_width_scene<OmegaSplit>(0.5);
+    testing::BalanceMonitor balance;
+    OmegaPowerMonitor power;
+    scene.coupler().set_exchange_observer([&](const Grains& d, const Soil& c, const auto& i, int s) {
+        balance(d, c, i, s);
+        power(d, c, i, s);
+    });
+    const std::size_t steps = 1500;
+    for (std::size_t k = 0; k < steps; ++k) scene.step();
+    std::printf("[scene][block] full-width block, Omega split, interface mu = 0.5: %zu steps; balance: force %.2e, "
+                "moment %.2e, power residual %.2e; power defect P_Omega - P: worst %.2e W/m, %.2e of sum |F||v|; "
+                "mismatch against the expression %.2e (%zu regular element splits, %zu other)\n",
+                steps, balance.force, balance.moment, balance.power, power.largest, power.defect, power.mismatch,
+                power.regular, power.other);
+    CHECK(balance.exchanges == steps);
+    CHECK(balance.force <= 1e-12);
+    CHECK(balance.moment <= 1e-12);
+    CHECK(power.regular > 0);
+    CHECK(power.defect > 1e-9);  // a real defect, far above round-off
+    CHECK(power.mismatch <= 1e-12);
+}
+
 TEST_CASE("block on a layer: a narrow smooth rigid block settles and loads the layer like an FDM rigid footing "
           "carrying the same load",
           "[scene][block]") {
