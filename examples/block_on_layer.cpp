@@ -106,7 +106,8 @@ struct NarrowResult {
 };
 
 const scenes::LayerSpec narrow_layer{.width = 2.0, .depth = 1.0};
-const scenes::BlockMeshSpec narrow_mesh{.centre = 1.0, .block = 0.4, .h = 0.02, .fine_beyond = 0.2, .fine_depth = 0.3};
+const scenes::BlockMeshSpec narrow_mesh{
+    .centre = 1.0, .block = 0.4, .h = 0.02, .fine_beyond = 0.1, .fine_depth = 0.2, .growth = 1.3};
 
 // The FDM alone on the block's mesh: fdm::Domain::solve with mass scaling (a static
 // answer; the coupled run needs the physical masses, this one does not).
@@ -186,10 +187,13 @@ std::vector<double> self_weight_state() {
 void narrow_checks(fdm::FootingBase base, const std::vector<double>& u_g) {
     const bool rough = base == fdm::FootingBase::rough;
     const NarrowResult r = narrow_block(base, u_g);
-    std::printf("narrow rigid block, %s: load %.6g N/m (weight %.6g), %zu steps (ratios DEM %.2e, FDM %.2e), max "
-                "|Fs|/Fn %.3g\n",
-                fdm::to_string(base), r.load, r.weight, r.eq.steps, r.eq.dem_ratio, r.eq.fdm_ratio, r.max_shear_ratio);
-    if (rough) check("max |F_s| / |F_n| of the wall contacts vs mu", r.max_shear_ratio, 10.0, r.max_shear_ratio / 10.0, 0.5, "");
+    std::printf(
+        "narrow rigid block, %s: load %.6g N/m (weight %.6g), %zu steps (ratios DEM %.2e, FDM %.2e), max "
+        "|Fs|/Fn %.3g\n",
+        fdm::to_string(base), r.load, r.weight, r.eq.steps, r.eq.dem_ratio, r.eq.fdm_ratio, r.max_shear_ratio);
+    if (rough)
+        check("max |F_s| / |F_n| of the wall contacts vs mu", r.max_shear_ratio, 10.0, r.max_shear_ratio / 10.0, 0.5,
+              "");
     check("load on the layer vs the block's weight", r.load, r.weight, std::abs(r.load / r.weight - 1), 1e-3, "N/m");
     check("settlement under the block vs RigidFooting", r.settlement, r.reference,
           std::abs(r.settlement / r.reference - 1), 2e-2, "m");
@@ -197,8 +201,8 @@ void narrow_checks(fdm::FootingBase base, const std::vector<double>& u_g) {
           std::abs(r.coupled.left - r.footing.left) / r.block, 1e-2, "");
     check("right half's pressure centre |x - x_c| / B", r.coupled.right / r.block, r.footing.right / r.block,
           std::abs(r.coupled.right - r.footing.right) / r.block, 1e-2, "");
-    check("net pressure centre (x - x_c) / B", (r.coupled.net - r.centre) / r.block, (r.footing.net - r.centre) / r.block,
-          std::abs(r.coupled.net - r.footing.net) / r.block, 1e-2, "");
+    check("net pressure centre (x - x_c) / B", (r.coupled.net - r.centre) / r.block,
+          (r.footing.net - r.centre) / r.block, std::abs(r.coupled.net - r.footing.net) / r.block, 1e-2, "");
     if (!r.eq.converged) ++failures;
 }
 

@@ -59,7 +59,8 @@ template <class Split>
 BlockScene<Split> full_width_scene(double friction) {
     Grains grains = grains_with(full_law);
     scenes::add_side_walls(grains, full_layer, 0.3);
-    for (const Vec2& x : scenes::hex_pack(Vec2(0, 0), Vec2(full_layer.width, 10 * std::sqrt(3.0) * full_r + 2 * full_r), full_r))
+    for (const Vec2& x :
+         scenes::hex_pack(Vec2(0, 0), Vec2(full_layer.width, 10 * std::sqrt(3.0) * full_r + 2 * full_r), full_r))
         grains.add_disc(x, full_r, rho_grain);
     BlockScene<Split> scene(scenes::make_layer<Soil>(full_layer, clay, rho_soil), std::move(grains));
     (void)scene.couple("top", full_law, scenes::ParticleSide::right_of_edges(), {.friction = friction});
@@ -144,11 +145,12 @@ struct OmegaPowerMonitor {
 
 // --- the narrow rigid block -------------------------------------------------------
 // W x H = 2 x 1 m; B = 0.4 m = W/5 centred at x = 1 on zones of h = 0.02 m (20 under
-// the block, fine to 0.2 m beyond its edges and 0.3 m down, graded by <= 1.2 outside);
+// the block, fine to 0.1 m beyond its edges and 0.2 m down, graded by <= 1.3 outside);
 // one clump of 81 base pebbles (r = 4 mm, pitch 5 mm = h/4), q = 20 kPa; wall kn = 2e7
 // N/m per pebble (a Winkler modulus kn / pitch = 4e9 Pa/m against E / h = 5e8 Pa/m).
 const scenes::LayerSpec narrow_layer{.width = 2.0, .depth = 1.0};
-const scenes::BlockMeshSpec narrow_mesh{.centre = 1.0, .block = 0.4, .h = 0.02, .fine_beyond = 0.2, .fine_depth = 0.3};
+const scenes::BlockMeshSpec narrow_mesh{
+    .centre = 1.0, .block = 0.4, .h = 0.02, .fine_beyond = 0.1, .fine_depth = 0.2, .growth = 1.3};
 const scenes::RigidBlockSpec narrow_block{.width = 0.4, .pebbles = 81, .radius = 0.004};
 constexpr double narrow_q = 20e3;
 
@@ -161,7 +163,8 @@ Soil narrow_soil(double gravity) {
 }
 
 BlockScene<ShapeFunctionSplit> narrow_scene(fdm::FootingBase base) {
-    const LinearContact::params law{.kn = 2e7, .ks = 1e7, .mu = base == fdm::FootingBase::rough ? 10.0 : 0.0, .damping = 0};
+    const LinearContact::params law{
+        .kn = 2e7, .ks = 1e7, .mu = base == fdm::FootingBase::rough ? 10.0 : 0.0, .damping = 0};
     const dem::ClumpTemplate shape = scenes::rigid_block(narrow_block);
     Grains grains = grains_with(law);
     grains.add_clump(shape, scenes::clump_position(shape, Vec2(narrow_mesh.centre, 0)), 0,
@@ -200,7 +203,8 @@ FootingReference rigid_footing(fdm::FootingBase base) {
         x.push_back(soil.node_reference_position(n).x());
         f.push_back(soil.node_force(n).y());
     }
-    return {footing.load(), footing.settlement(), scenes::pressure_centres(x, f, narrow_mesh.centre, 1e-9 * narrow_mesh.block)};
+    return {footing.load(), footing.settlement(),
+            scenes::pressure_centres(x, f, narrow_mesh.centre, 1e-9 * narrow_mesh.block)};
 }
 
 void narrow_block_case(fdm::FootingBase base) {
@@ -241,16 +245,18 @@ void narrow_block_case(fdm::FootingBase base) {
     }
     spread = (s_max - s_min) / settlement;
 
-    std::printf("[scene][block] narrow rigid block, %s: B = %.2f m, q = %.0f Pa, %zu steps (ratios DEM %.2e, FDM "
-                "%.2e); load %.6g N/m vs weight %.6g (%.2e); settlement %.6e m vs RigidFooting %.6e m (%.2e), spread "
-                "under the block %.2e; half centres |x - x_c| / B %.5f, %.5f vs %.5f, %.5f (diff %.2e, %.2e B); net "
-                "centre (x - x_c) / B %.2e vs %.2e; max |Fs| / Fn %.3f (mu %.0f); balance over %zu exchanges (%zu "
-                "loaded): force %.2e, moment %.2e, power %.2e\n",
-                fdm::to_string(base), B, narrow_q, eq.steps, eq.dem_ratio, eq.fdm_ratio, c.load, weight,
-                test::rel(c.load, weight), settlement, reference, test::rel(settlement, reference), spread, c.left / B,
-                c.right / B, ref.centres.left / B, ref.centres.right / B, std::abs(c.left - ref.centres.left) / B,
-                std::abs(c.right - ref.centres.right) / B, (c.net - xc) / B, (ref.centres.net - xc) / B, shear_ratio,
-                scene.dem().wall_contact_params().mu, balance.exchanges, balance.loaded, balance.force, balance.moment, balance.power);
+    std::printf(
+        "[scene][block] narrow rigid block, %s: B = %.2f m, q = %.0f Pa, %zu steps (ratios DEM %.2e, FDM "
+        "%.2e); load %.6g N/m vs weight %.6g (%.2e); settlement %.6e m vs RigidFooting %.6e m (%.2e), spread "
+        "under the block %.2e; half centres |x - x_c| / B %.5f, %.5f vs %.5f, %.5f (diff %.2e, %.2e B); net "
+        "centre (x - x_c) / B %.2e vs %.2e; max |Fs| / Fn %.3f (mu %.0f); balance over %zu exchanges (%zu "
+        "loaded): force %.2e, moment %.2e, power %.2e\n",
+        fdm::to_string(base), B, narrow_q, eq.steps, eq.dem_ratio, eq.fdm_ratio, c.load, weight,
+        test::rel(c.load, weight), settlement, reference, test::rel(settlement, reference), spread, c.left / B,
+        c.right / B, ref.centres.left / B, ref.centres.right / B, std::abs(c.left - ref.centres.left) / B,
+        std::abs(c.right - ref.centres.right) / B, (c.net - xc) / B, (ref.centres.net - xc) / B, shear_ratio,
+        scene.dem().wall_contact_params().mu, balance.exchanges, balance.loaded, balance.force, balance.moment,
+        balance.power);
     CHECK(test::rel(c.load, weight) <= 1e-3);
     CHECK(test::rel(settlement, reference) <= 2e-2);
     CHECK(std::abs(c.left - ref.centres.left) <= 1e-2 * B);
@@ -367,7 +373,7 @@ TEST_CASE("block on a layer: a narrow rough rigid block (no slip) settles and lo
 TEST_CASE("block parts: the layer meshed under a narrow block, the rigid block clump resting on a point, the pressure "
           "centres, and their refusals",
           "[scene][block]") {
-    // the mesh: fine zones of h over the block and 0.2 m beyond, the footing's 21 nodes on [0.8, 1.2]
+    // the mesh: fine zones of h over the block and 0.1 m beyond, the footing's 21 nodes on [0.8, 1.2]
     const fdm::Mesh m = scenes::block_layer_mesh(narrow_layer, narrow_mesh);
     const std::vector<std::size_t>& foot = m.node_group("footing");
     REQUIRE(foot.size() == 21);
@@ -384,7 +390,7 @@ TEST_CASE("block parts: the layer meshed under a narrow block, the rigid block c
     for (const fdm::Quad& q : m.zones()) {
         const double w = m.node(q[1]).x() - m.node(q[0]).x();
         hmin = std::min(hmin, w);
-        if (m.node(q[0]).x() >= 0.6 - 1e-12 && m.node(q[1]).x() <= 1.4 + 1e-12) hmax_fine = std::max(hmax_fine, w);
+        if (m.node(q[0]).x() >= 0.7 - 1e-12 && m.node(q[1]).x() <= 1.3 + 1e-12) hmax_fine = std::max(hmax_fine, w);
     }
     CHECK(xmin == 0);
     CHECK(xmax == 2);

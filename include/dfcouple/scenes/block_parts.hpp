@@ -62,7 +62,8 @@ struct BlockMeshSpec {
         require_positive("BlockMeshSpec.h", h);
         require_non_negative("BlockMeshSpec.fine_beyond", fine_beyond);
         require_positive("BlockMeshSpec.fine_depth", fine_depth);
-        if (!(growth > 1) || !std::isfinite(growth)) fail_input("BlockMeshSpec.growth", growth, "must be finite and > 1");
+        if (!(growth > 1) || !std::isfinite(growth))
+            fail_input("BlockMeshSpec.growth", growth, "must be finite and > 1");
         const real n = block / h;
         if (!(std::abs(n - std::round(n)) <= 1e-9 * n))
             fail_input("BlockMeshSpec.block", block, fmt::format("must be a whole number of zones h = {} m", h));
@@ -102,7 +103,8 @@ struct BlockMeshSpec {
     const auto right = fdm::graded_axis_from(hi, x1, s.h, fdm::graded_zone_count(x1 - hi, s.h, s.growth));
     xs.insert(xs.end(), right.begin() + 1, right.end());
     const real yf = s.h * std::max(real(1), std::round(s.fine_depth / s.h));
-    const auto deep = fdm::graded_axis_from(yf, layer.depth, s.h, fdm::graded_zone_count(layer.depth - yf, s.h, s.growth));
+    const auto deep =
+        fdm::graded_axis_from(yf, layer.depth, s.h, fdm::graded_zone_count(layer.depth - yf, s.h, s.growth));
     std::vector<real> ys;
     for (auto it = deep.rbegin(); it != deep.rend(); ++it) ys.push_back(-*it);
     const auto shallow = fine(0, yf);
@@ -133,8 +135,9 @@ struct RigidBlockSpec {
         if (pebbles < 2) fail_input("RigidBlockSpec.pebbles", pebbles, "must be >= 2");
         require_positive("RigidBlockSpec.radius", radius);
         if (!(2 * radius > pitch()))
-            fail_input("RigidBlockSpec.radius", radius,
-                       fmt::format("must exceed half the pitch {} m (the pebbles must overlap into one strip)", pitch() / 2));
+            fail_input(
+                "RigidBlockSpec.radius", radius,
+                fmt::format("must exceed half the pitch {} m (the pebbles must overlap into one strip)", pitch() / 2));
     }
 };
 
@@ -189,7 +192,8 @@ template <class Soil>
 /// The mean settlement of a node group (positive downwards) relative to `base` (a
 /// vertical displacement per node, or empty).
 template <class Soil>
-[[nodiscard]] real mean_settlement(const Soil& soil, std::span<const std::size_t> nodes, std::span<const real> base = {}) {
+[[nodiscard]] real mean_settlement(const Soil& soil, std::span<const std::size_t> nodes,
+                                   std::span<const real> base = {}) {
     if (nodes.empty()) fail_input("mean_settlement nodes size", 0, "must be >= 1");
     real sum = 0;
     for (const std::size_t i : nodes) sum += soil.node_displacement(i).y() - (base.empty() ? 0 : base[i]);
@@ -229,7 +233,8 @@ struct PressureCentres {
 
 [[nodiscard]] inline PressureCentres pressure_centres(std::span<const real> x, std::span<const real> f, real xc,
                                                       real tol) {
-    if (x.size() != f.size()) fail_input("pressure_centres loads size", f.size(), fmt::format("must equal the {} abscissae", x.size()));
+    if (x.size() != f.size())
+        fail_input("pressure_centres loads size", f.size(), fmt::format("must equal the {} abscissae", x.size()));
     real ml = 0, fl = 0, mr = 0, fr = 0, mx = 0, ft = 0;
     for (std::size_t i = 0; i < x.size(); ++i) {
         const real d = x[i] - xc;
