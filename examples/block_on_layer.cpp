@@ -12,9 +12,11 @@
 // one fails. It writes no files.
 //
 //   dfcouple_block_on_layer
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
+#include <exception>
+#include <utility>
 #include <vector>
 
 #include "dfcouple/dfcouple.hpp"
@@ -53,10 +55,13 @@ Grains grains_with(const LinearContact::params& law) {
     return Grains(law, o, dem::LocalDamping{0.7});
 }
 
-// 2. The full-width block: the layer W x H of 20 x 10 zones, 10 rows of 10 mm discs
+// 2. The full-width block: the layer W x H of 20 x 10 zones, 11 rows of 10 mm discs
 //    between two frictionless side walls. A uniform load on an oedometric layer: its
 //    settlement does not depend on how the block's weight is spread (the trapezoidal
-//    mean of the surface, by reciprocity), so the granular block must give q H / M.
+//    mean of the surface, by reciprocity), so the granular block must give q H / M
+//    plus the layer's own weight term. The contacts' kn = 1e6 N/m keeps the discs' own
+//    stable step above the coupled one: the first steps are taken before the contacts
+//    form, when the coupled window does not yet see their stiffness.
 void full_width_block() {
     const scenes::LayerSpec layer{.width = 1.0, .depth = 0.5, .zones_x = 20, .zones_y = 10};
     const double r = 0.01, M = scenes::oedometric_modulus(clay.E, clay.nu);

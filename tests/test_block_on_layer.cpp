@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <functional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "dfcouple/couple/shape.hpp"

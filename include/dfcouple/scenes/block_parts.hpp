@@ -15,10 +15,10 @@
 //     a surface chain), the nodal coupling loads of an interface, and the load-weighted
 //     centres of a footing's contact pressure (per half and net).
 // It owns these parts; it touches the domains only through their public API.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <numbers>
 #include <span>
 #include <vector>
 
