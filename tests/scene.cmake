@@ -21,3 +21,8 @@ set_tests_properties(scene.vtk_read PROPERTIES FIXTURES_REQUIRED scene_output LA
 
 # The axisymmetric slice (tests/test_axisymmetric_slice.cpp): the oedometer and the rigid block.
 dfcouple_add_catch(NAME scene.axisymmetric FILTER "[scene][axisymmetric]" LABELS scene)
+
+# The block on an elastic layer in plane strain (tests/test_block_on_layer.cpp, tags
+# [scene][block]): the full-width granular block (both splits) and the narrow rigid block
+# (smooth, rough) against the oedometric closed form and an FDM-only rigid footing.
+dfcouple_add_catch(NAME scene.block FILTER "[scene][block]~[slow]" LABELS scene)
