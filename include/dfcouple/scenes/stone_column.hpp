@@ -75,7 +75,7 @@ struct StoneColumnSpec {
     real interface_friction = 0.5;                    ///< particle-clay (not in the seed)
     real d_min = 2.5e-3, d_max = 3.0e-3;              ///< particle diameters (m), uniform
     real grain_density = 2650;                        ///< kg/m^3
-    real porosity = 0.20;                             ///< of the installed column (2D)
+    real porosity = 0.17;                             ///< of the installed column (2D): dense, so it starts jammed
     real slice_thickness = 0.040;                     ///< t (m)
     real gravity = 9.81;
     // loading
