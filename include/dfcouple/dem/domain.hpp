@@ -34,8 +34,9 @@
 //   "dem::Domain" of a larger one (core/state.hpp); a restored run continues
 //   bit-identically.
 // - Speed (docs/dem.md, "Where the time goes"): a fast path for bodies that are single
-//   discs at their centre, a compact pair list, and OpenMP (when built with it) over the
-//   pair pass and the body loop of integrate(): deterministic for a given thread count.
+//   discs at their centre, a compact pair list, and OpenMP (when built with it, through
+//   core/parallel.hpp) over the pair pass and the body loop of integrate():
+//   deterministic for a given thread count.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -51,13 +52,10 @@
 
 #include <fmt/format.h>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/contact.hpp"
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/geometry.hpp"
 #include "dfcouple/core/state.hpp"
 #include "dfcouple/core/type_name.hpp"
@@ -309,14 +307,9 @@ public:
     /// DomainOptions::check_stable_step after construction (the same name in fdm::Domain).
     void set_check_stable_step(bool check) noexcept { opt_.check_stable_step = check; }
     [[nodiscard]] bool check_stable_step() const noexcept { return opt_.check_stable_step; }
-    /// The thread count a pass uses (1 without OpenMP or below parallel_min pairs).
-    [[nodiscard]] int threads() const noexcept {
-#ifdef _OPENMP
-        return c_.pairs.size() >= parallel_min ? omp_get_max_threads() : 1;
-#else
-        return 1;
-#endif
-    }
+    /// The thread count a pass uses (parallel::threads: 1 without OpenMP, below
+    /// parallel_min pairs or inside a parallel region).
+    [[nodiscard]] int threads() const noexcept { return parallel::threads(c_.pairs.size(), parallel_min); }
     [[nodiscard]] real time() const noexcept { return time_; }
     [[nodiscard]] std::size_t step_count() const noexcept { return steps_; }
     [[nodiscard]] std::size_t neighbour_builds() const noexcept { return c_.builds; }

@@ -10,10 +10,10 @@
 // the general one over pebbles of any bodies (clumps). Both act through
 // ForceSink::contact_moments; tests/[dem][paths] checks them against each other.
 //
-// Threads (OpenMP, when built with it): the contact list is cut into one fixed chunk per
-// thread where the first body changes; each thread sums into the bodies it owns and into
-// a band buffer for the few beyond, and the bands are added in thread order. A run is
-// thus deterministic for a given thread count; different thread counts differ by the
+// Threads (OpenMP, when built with it; core/parallel.hpp's parallel::team): the contact
+// list is cut into one fixed chunk per thread where the first body changes; each thread
+// sums into the bodies it owns and into a band buffer for the few beyond, and the bands
+// are added in thread order. A run is thus deterministic for a given thread count; different thread counts differ by the
 // rounding of the sums.
 #include <algorithm>
 #include <cmath>
@@ -22,11 +22,8 @@
 #include <utility>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/contact_list.hpp"
 #include "dfcouple/dem/contact_timing.hpp"
@@ -49,8 +46,9 @@ struct PassSetup {
     bool books;            ///< the energy books
 };
 
-/// Fewer pairs or bodies than this run serially: a parallel region costs more.
-inline constexpr std::size_t parallel_min = 2048;
+/// Fewer pairs or bodies than this run serially: a parallel region costs more (the
+/// threshold of core/parallel.hpp).
+inline constexpr std::size_t parallel_min = parallel::min_items;
 
 template <class Law>
 class ForcePass {
@@ -62,13 +60,10 @@ public:
     /// The bodies' sums reset (gravity, no torque, no stiffness), then every candidate
     /// pebble pair that is not bonded.
     void pairs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
-#ifdef _OPENMP
-        const int nt = omp_get_max_threads();
-        if (nt > 1 && C.pairs.size() >= parallel_min && !omp_in_parallel()) {
-            parallel(nt, P, C, s, E);
+        if (const int nt = parallel::threads(C.pairs.size(), parallel_min); nt > 1) {
+            threaded(nt, P, C, s, E);
             return;
         }
-#endif
         const std::size_t nb = P.bodies.size();
         for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
         range<false>(P, C, s, 0, C.pairs.size(), ForceSink{P.bodies.force.data(), P.bodies.torque.data(), s.stiff}, E);
@@ -89,12 +84,12 @@ private:
         if (s.stiff) s.stiff[b] = {};
     }
 
-#ifdef _OPENMP
-    /// The pair list in one chunk per thread, cut where the first body changes: chunk u
-    /// owns the bodies from its first pair's first body to the next chunk's, and sums into
-    /// them directly; the few bodies it reaches beyond (at most pair_span() on) go to its
-    /// band buffer, added in thread order after all chunks are done.
-    void parallel(int nt, Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
+    /// The pair list in one chunk per thread (parallel::team), cut where the first body
+    /// changes: chunk u owns the bodies from its first pair's first body to the next
+    /// chunk's, and sums into them directly; the few bodies it reaches beyond (at most
+    /// pair_span() on) go to its band buffer, added in thread order after all chunks are
+    /// done, as are the threads' energy books.
+    void threaded(int nt, Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size(), nc = C.pairs.size();
         const bool stiff = s.stiff != nullptr;
         const std::size_t span = std::min(C.pair_span(P) + 1, nb);
@@ -106,30 +101,26 @@ private:
         if (stiff && thread_stiff_.size() != extra * span) thread_stiff_.resize(extra * span);
         thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
         const Pair* pp = C.pairs.data();
-        int team = 1;
-#pragma omp parallel num_threads(nt)
-        {
-            const auto t = static_cast<std::size_t>(omp_get_thread_num());
-            const auto m = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single nowait
-            team = static_cast<int>(m);
-            const auto start = [&](std::size_t u) -> std::size_t {
-                std::size_t c = nc * u / m;
-                while (c > 0 && c < nc && P.pbody(pp[c].i) == P.pbody(pp[c - 1].i)) ++c;
-                return c;
-            };
-            const auto first_body = [&](std::size_t u) -> std::size_t {
-                if (u == 0) return 0;
-                const std::size_t c = start(u);
-                return c < nc ? P.pbody(pp[c].i) : nb;
-            };
-            const auto band_length = [&](std::size_t u) { return std::min(span, nb - first_body(u + 1)); };
+        // chunk u's first pair and first body among m chunks
+        const auto start = [&](std::size_t u, std::size_t m) -> std::size_t {
+            std::size_t c = nc * u / m;
+            while (c > 0 && c < nc && P.pbody(pp[c].i) == P.pbody(pp[c - 1].i)) ++c;
+            return c;
+        };
+        const auto first_body = [&](std::size_t u, std::size_t m) -> std::size_t {
+            if (u == 0) return 0;
+            const std::size_t c = start(u, m);
+            return c < nc ? P.pbody(pp[c].i) : nb;
+        };
+        const auto band_length = [&](std::size_t u, std::size_t m) { return std::min(span, nb - first_body(u + 1, m)); };
+        const auto size = static_cast<std::size_t>(parallel::team(nt, [&](const parallel::Team& tm) {
+            const std::size_t t = tm.thread, m = tm.size;
             ForceSink K{P.bodies.force.data(), P.bodies.torque.data(), s.stiff};
             if (t + 1 < m) {
-                K.band = first_body(t + 1);
+                K.band = first_body(t + 1, m);
                 K.BF = thread_force_.data() + t * span;
                 K.BT = thread_torque_.data() + t * span;
-                const std::size_t len = band_length(t);
+                const std::size_t len = band_length(t, m);
                 std::fill(K.BF, K.BF + len, Vec2::Zero());
                 std::fill(K.BT, K.BT + len, real(0));
                 if (stiff) {
@@ -137,27 +128,25 @@ private:
                     std::fill(K.BS, K.BS + len, BodyStiffness{});
                 }
             }
-#pragma omp for schedule(static)
-            for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
-            range<true>(P, C, s, start(t), start(t + 1), K, thread_energy_[t]);
-#pragma omp barrier
-#pragma omp single
-            for (std::size_t u = 0; u + 1 < m; ++u) {
-                const std::size_t b0 = first_body(u + 1), len = band_length(u);
-                for (std::size_t k = 0; k < len; ++k) {
-                    P.bodies.force[b0 + k] += thread_force_[u * span + k];
-                    P.bodies.torque[b0 + k] += thread_torque_[u * span + k];
-                    if (stiff) s.stiff[b0 + k].merge(thread_stiff_[u * span + k]);
-                }
+            const parallel::Range own = tm.chunk(nb);
+            for (std::size_t b = own.begin; b < own.end; ++b) reset_sums(P, s, b);
+            tm.barrier();
+            range<true>(P, C, s, start(t, m), start(t + 1, m), K, thread_energy_[t]);
+        }));
+        for (std::size_t u = 0; u + 1 < size; ++u) {
+            const std::size_t b0 = first_body(u + 1, size), len = band_length(u, size);
+            for (std::size_t k = 0; k < len; ++k) {
+                P.bodies.force[b0 + k] += thread_force_[u * span + k];
+                P.bodies.torque[b0 + k] += thread_torque_[u * span + k];
+                if (stiff) s.stiff[b0 + k].merge(thread_stiff_[u * span + k]);
             }
         }
-        for (int t = 0; t < team; ++t) {
-            const EnergyAccounts& e = thread_energy_[static_cast<std::size_t>(t)];
+        for (std::size_t t = 0; t < size; ++t) {
+            const EnergyAccounts& e = thread_energy_[t];
             E.friction += e.friction;
             E.dashpot += e.dashpot;
         }
     }
-#endif
 
     /// Contacts [c0, c1) into the sink (Banded: it has a band).
     template <bool Banded>

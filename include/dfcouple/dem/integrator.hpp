@@ -1,24 +1,20 @@
 #pragma once
 // dem::Integrator: the body update of a dem::Domain, semi-implicit Euler
 // (v += dt F/m; x += dt v), i.e. leapfrog with the velocities half a step behind the
-// positions; exact for linear and angular momentum. Owns nothing but its thread
-// scratch; writes the particles' velocities, positions, angles, kicks and pebble
+// positions; exact for linear and angular momentum. Owns nothing; writes the particles' velocities, positions, angles, kicks and pebble
 // positions, the contact list's largest displacement since the build, and the damping
 // work of the energy books. The damping policy (damping.hpp) acts on the unbalanced
 // force here, before the update.
 //
-// Threads (OpenMP): the bodies in static chunks; the damping work summed per thread and
-// then in thread order, so a run is deterministic for a given thread count.
+// Threads (core/parallel.hpp, parallel::reduce_chunks): the bodies in static chunks; the
+// damping work summed per thread and then in thread order, so a run is deterministic
+// for a given thread count.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/contact_list.hpp"
 #include "dfcouple/dem/damping.hpp"
@@ -44,64 +40,44 @@ public:
 
     /// Advances every body by dt with the forces of the last pass. `discs`: every body is
     /// one disc at its centre and its pebble index is its own (no rotation of offsets).
-    /// The first body with a fault stops the update of its own pebbles (and, serially,
-    /// of the bodies after it); the caller reports it.
+    /// The first body with a fault stops the update of its own pebbles and of the bodies
+    /// after it in its chunk (serially: all after it); the caller reports it.
     template <class Law>
     IntegrationResult run(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
                           bool discs, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size();
         P.store_displacements();  // a second step without a pass: the displacements add up in du, dth
         const Pointers h = pointers(P, C);
-        real moved2 = 0;  // largest squared pebble displacement since the neighbour build
-        std::size_t bad = nb;
-        int why = 0;
-#ifdef _OPENMP
-        const int nt = omp_get_max_threads();
-        if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
-            // bodies in static chunks; the damping work summed per thread, then in thread order
-            thread_damping_.assign(static_cast<std::size_t>(nt), 0);
-            std::vector<std::size_t> first(static_cast<std::size_t>(nt), nb);
-            std::vector<int> code(static_cast<std::size_t>(nt), 0);
-            std::vector<real> moved(static_cast<std::size_t>(nt), 0);
-            int team = 1;
-#pragma omp parallel num_threads(nt)
-            {
-                const auto t = static_cast<std::size_t>(omp_get_thread_num());
-#pragma omp single nowait
-                team = omp_get_num_threads();
-                // the thread's sums in locals: slots next to another thread's would share
-                // a cache line that both write on every body
-                real ed = 0, d2 = 0;
-#pragma omp for schedule(static)
-                for (std::size_t b = 0; b < nb; ++b) {
-                    const int c = advance(P, h, damp, books, b, dt, discs, ed, d2);
-                    if (c != 0 && first[t] == nb) {
-                        first[t] = b;
-                        code[t] = c;
+        // bodies in static chunks; the damping work and the largest displacement summed per
+        // thread, then in thread order; the first fault of each chunk, the lowest body wins
+        Sums total{.damping = E.local_damping, .moved2 = 0, .bad = nb, .why = 0};
+        parallel::reduce_chunks(
+            nb, parallel_min, total, Sums{.damping = 0, .moved2 = 0, .bad = nb, .why = 0},
+            [&](std::size_t b0, std::size_t b1, std::size_t, Sums& s) {
+                const Pointers hp = h;  // local copies: they stay in registers
+                const real h_dt = dt;
+                const bool with_books = books, all_discs = discs;
+                for (std::size_t b = b0; b < b1; ++b) {
+                    const int c = advance(P, hp, damp, with_books, b, h_dt, all_discs, s.damping, s.moved2);
+                    if (c != 0) {
+                        s.bad = b;
+                        s.why = c;
+                        break;
                     }
                 }
-                thread_damping_[t] = ed;
-                moved[t] = d2;
-            }
-            for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
-                E.local_damping += thread_damping_[t];
-                moved2 = std::max(moved2, moved[t]);
-                if (first[t] < bad) {
-                    bad = first[t];
-                    why = code[t];
+            },
+            [](Sums& t, const Sums& s) {
+                t.damping += s.damping;
+                t.moved2 = std::max(t.moved2, s.moved2);
+                if (s.bad < t.bad) {
+                    t.bad = s.bad;
+                    t.why = s.why;
                 }
-            }
-        } else
-#endif
-        {
-            for (std::size_t b = 0; b < nb; ++b) {
-                why = advance(P, h, damp, books, b, dt, discs, E.local_damping, moved2);
-                if (why != 0) {
-                    bad = b;
-                    break;
-                }
-            }
-        }
+            });
+        E.local_damping = total.damping;
+        const real moved2 = total.moved2;  // largest squared pebble displacement since the neighbour build
+        const std::size_t bad = total.bad;
+        const int why = total.why;
         if (bad < nb) return {bad, static_cast<BodyFault>(why)};
         P.unpassed = std::min(P.unpassed + 1, 2);
         C.max_moved2 = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
@@ -109,9 +85,17 @@ public:
         return {};
     }
 
-    [[nodiscard]] std::size_t memory_bytes() const noexcept { return thread_damping_.capacity() * sizeof(real); }
+    [[nodiscard]] std::size_t memory_bytes() const noexcept { return 0; }  // holds nothing between steps
 
 private:
+    /// What a chunk of bodies sums: the damping work, the largest squared displacement,
+    /// its first faulty body (nb: none) and the fault.
+    struct Sums {
+        real damping, moved2;
+        std::size_t bad;
+        int why;
+    };
+
     /// The arrays the update touches, as plain pointers: vectorised stores may alias
     /// anything, so the vectors' data pointers would be reloaded after each.
     struct Pointers {
@@ -194,8 +178,6 @@ private:
             for (index_t p = p0; p < p0 + np; ++p) d2 = std::max(d2, (h.px[p] - widen(h.at_build[p])).squaredNorm());
         return 0;
     }
-
-    std::vector<real> thread_damping_;
 };
 
 }  // namespace dfcouple::dem

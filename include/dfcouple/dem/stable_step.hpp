@@ -8,11 +8,8 @@
 #include <limits>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/force_pass.hpp"
 #include "dfcouple/dem/particles.hpp"
@@ -43,6 +40,10 @@ template <class Law>
                               const typename Law::params& law, const typename Law::params& wall_law,
                               std::size_t* which) {
     const std::size_t nb = P.bodies.size();
+    struct Max {
+        real w2 = 0;
+        std::size_t body = 0;
+    };
     // the largest omega^2 of bodies [b0, b1) and its first body, into (w2, wb)
     const auto sweep = [&](std::size_t b0, std::size_t b1, real& w2, std::size_t& wb) {
         for (std::size_t b = b0; b < b1; ++b) {
@@ -53,30 +54,16 @@ template <class Law>
             }
         }
     };
-    real w2 = 0;
-    std::size_t wb = 0;
-#ifdef _OPENMP
-    const int nt = omp_get_max_threads();
-    if (nt > 1 && nb >= parallel_min && !omp_in_parallel()) {
-        // chunks in body order, then the threads' maxima in order: the serial result
-        std::vector<real> tw(static_cast<std::size_t>(nt), 0);
-        std::vector<std::size_t> tb(static_cast<std::size_t>(nt), 0);
-#pragma omp parallel num_threads(nt)
-        {
-            const auto t = static_cast<std::size_t>(omp_get_thread_num());
-            const auto m = static_cast<std::size_t>(omp_get_num_threads());
-            sweep(nb * t / m, nb * (t + 1) / m, tw[t], tb[t]);
-        }
-        for (std::size_t t = 0; t < tw.size(); ++t)
-            if (tw[t] > w2) {
-                w2 = tw[t];
-                wb = tb[t];
-            }
-    } else
-#endif
-    {
-        sweep(0, nb, w2, wb);
-    }
+    // chunks in body order, then the threads' maxima in order: the serial result
+    Max best;
+    parallel::reduce_chunks(
+        nb, parallel_min, best, Max{},
+        [&](std::size_t b0, std::size_t b1, std::size_t, Max& m) { sweep(b0, b1, m.w2, m.body); },
+        [](Max& t, const Max& m) {
+            if (m.w2 > t.w2) t = m;
+        });
+    const real w2 = best.w2;
+    const std::size_t wb = best.body;
     if (which) *which = wb;
     return w2;
 }
