@@ -67,6 +67,7 @@
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/state.hpp"
 #include "dfcouple/core/type_name.hpp"
 #include "dfcouple/core/types.hpp"
@@ -84,10 +85,6 @@
 #include "dfcouple/fdm/mesh.hpp"
 #include "dfcouple/fdm/node_field.hpp"
 #include "dfcouple/fdm/timestep.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace dfcouple::fdm {
 
@@ -121,8 +118,9 @@ public:
     static constexpr real dt_constant = critical_dt_constant;
 
     /// Zones at or above which a step runs its loops on OpenMP threads (below it the
-    /// fork costs more than it saves; the results are the same either way).
-    static constexpr std::size_t parallel_zones = 2048;
+    /// fork costs more than it saves; the results are the same either way): the
+    /// threshold of core/parallel.hpp.
+    static constexpr std::size_t parallel_zones = parallel::min_items;
 
     /// mesh: checked (Mesh::validate); material (material 0, of every zone): checked
     /// (Constitutive::validate); density rho (kg/m^3) > 0.
@@ -536,14 +534,9 @@ public:
         require_index("fdm node", i, node_count());
         for (int c = 0; c < 2; ++c) v_.c(c)[i] = bc_.is_fixed(i, c) ? bc_.vp.c(c)[i] : v[c];
     }
-    /// The thread count a step uses (1 without OpenMP or below parallel_zones zones).
-    [[nodiscard]] int threads() const noexcept {
-#ifdef _OPENMP
-        return zone_count() >= parallel_zones ? omp_get_max_threads() : 1;
-#else
-        return 1;
-#endif
-    }
+    /// The thread count a step uses (parallel::threads: 1 without OpenMP, below
+    /// parallel_zones zones or inside a parallel region).
+    [[nodiscard]] int threads() const noexcept { return parallel::threads(zone_count(), parallel_zones); }
 
 private:
     /// Adds node i's corner forces of the last step to (fx, fy) and their magnitudes per
@@ -624,16 +617,16 @@ private:
                                   .gx = g_.x(),
                                   .gy = g_.y(),
                                   .vlim2 = velocity_limit_ * velocity_limit_};
-        const bool parallel = nz >= parallel_zones;
+        const int nt = threads();
         StepOutcome o;
         if (mats_.count() == 1) {
             o = explicit_step<Kernel, Large>(OneMaterial<Prepared>{prepared_material<Constitutive>::get(mats_.material(0))},
-                                             damping_, a, dt, parallel);
+                                             damping_, a, dt, nt);
         } else {
             prepared_.clear();
             for (const params& p : mats_.all()) prepared_.push_back(prepared_material<Constitutive>::get(p));
             o = explicit_step<Kernel, Large>(MaterialPerZone<Prepared>{prepared_.data(), mats_.zone_index().data()},
-                                             damping_, a, dt, parallel);
+                                             damping_, a, dt, nt);
         }
         ++steps_;
         time_ += dt;

@@ -5,8 +5,9 @@
 // velocity update v += dt F / m (inertial mass: lumped, or scaled), fixed and
 // prescribed components, and u += dt v (x += dt v in large strain); with the largest
 // unbalanced force and the applied-force sums the unbalanced-force ratio is made of.
-// Both loops run in one OpenMP region (when compiled with OpenMP and the domain is
-// large enough); the results are bit-identical for every thread count.
+// Both loops run in one region of core/parallel.hpp's parallel::team_reduce (when
+// compiled with OpenMP and the domain is large enough); the results are bit-identical
+// for every thread count (the partials are minima, maxima and per-block sums).
 //
 // Owns: nothing but the loops. It writes through the StepArrays it is handed (the
 // nodal velocities, displacements, large-strain coordinates, triangle stresses and
@@ -18,15 +19,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/force_pass.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#define DFCOUPLE_FDM_OMP(x) _Pragma(#x)
-#else
-#define DFCOUPLE_FDM_OMP(x)
-#endif
 
 namespace dfcouple::fdm {
 
@@ -76,48 +71,53 @@ struct MaterialPerZone {
 };
 
 /// One explicit step of dt over the arrays a, with the material constants of zone z
-/// materials(z) and the damping policy damp. parallel: run the loops on the OpenMP
-/// threads.
+/// materials(z) and the damping policy damp, on `threads` threads (parallel::team_reduce:
+/// the zones, then the node blocks, in static chunks; a barrier between the two loops).
 template <class Kernel, bool Large, class MaterialOfZone, class Damping, class State>
 StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& damping, const StepArrays<State>& a,
-                          real dt, [[maybe_unused]] bool parallel) {
-    // local copies: the constants stay in registers
-    const MaterialOfZone mat = materials;
-    const Damping damp = damping;
-    const std::size_t nn = a.nn, nz = a.nz, nblocks = a.nblocks;
-    const std::array<std::uint32_t, 4>* const zones = a.zones;
-    real* const X = a.X;
-    real* const Y = a.Y;
-    real* const VX = a.VX;
-    real* const VY = a.VY;
-    real* const UX = a.UX;
-    real* const UY = a.UY;
-    const real* const VPX = a.VPX;
-    const real* const VPY = a.VPY;
-    const real* const EX = a.EX;
-    const real* const EY = a.EY;
-    const real* const CX = a.CX;
-    const real* const CY = a.CY;
-    const real* const M = a.M;
-    const real* const IM = a.IM;
-    const unsigned char* const FIX = a.FIX;
-    const std::uint32_t* const CB = a.CB;
-    const std::uint32_t* const CO = a.CO;
-    SymTensor* const S = a.S;
-    State* const ST = a.ST;
-    real* const CF = a.CF;
-    real* const PART = a.PART;
-    const real gx = a.gx, gy = a.gy, vlim2 = a.vlim2;
-    std::size_t bad_zone = nz, bad_node = nn;
-    real max_unb2 = 0;
-    DFCOUPLE_FDM_OMP(omp parallel if (parallel))
-    {
-        DFCOUPLE_FDM_OMP(omp for schedule(static) reduction(min : bad_zone))
-        for (std::size_t z = 0; z < nz; ++z)
+                          real step_dt, int threads) {
+    StepOutcome out;
+    out.bad_zone = a.nz;
+    out.bad_node = a.nn;
+    const StepOutcome none = out;  // a thread's partial before its chunks
+    const auto loops = [&](const parallel::Team& team, StepOutcome& o) {
+        // local copies (the thread's own): the constants stay in registers
+        const real dt = step_dt;
+        const MaterialOfZone mat = materials;
+        const Damping damp = damping;
+        const std::size_t nn = a.nn, nz = a.nz, nblocks = a.nblocks;
+        const std::array<std::uint32_t, 4>* const zones = a.zones;
+        real* const X = a.X;
+        real* const Y = a.Y;
+        real* const VX = a.VX;
+        real* const VY = a.VY;
+        real* const UX = a.UX;
+        real* const UY = a.UY;
+        const real* const VPX = a.VPX;
+        const real* const VPY = a.VPY;
+        const real* const EX = a.EX;
+        const real* const EY = a.EY;
+        const real* const CX = a.CX;
+        const real* const CY = a.CY;
+        const real* const M = a.M;
+        const real* const IM = a.IM;
+        const unsigned char* const FIX = a.FIX;
+        const std::uint32_t* const CB = a.CB;
+        const std::uint32_t* const CO = a.CO;
+        SymTensor* const S = a.S;
+        State* const ST = a.ST;
+        real* const CF = a.CF;
+        real* const PART = a.PART;
+        const real gx = a.gx, gy = a.gy, vlim2 = a.vlim2;
+        std::size_t bad_zone = o.bad_zone, bad_node = o.bad_node;
+        real max_unb2 = o.max_unb2;
+        const parallel::Range zr = team.chunk(nz);
+        for (std::size_t z = zr.begin; z < zr.end; ++z)
             if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, S + 4 * z, ST + 4 * z, CF + 8 * z, dt))
                 bad_zone = std::min(bad_zone, z);
-        DFCOUPLE_FDM_OMP(omp for schedule(static) nowait reduction(max : max_unb2) reduction(min : bad_node))
-        for (std::size_t b = 0; b < nblocks; ++b) {
+        team.barrier();  // every zone's corner forces before a node gathers them
+        const parallel::Range br = team.chunk(nblocks);
+        for (std::size_t b = br.begin; b < br.end; ++b) {
             real sum = 0;
             const std::size_t end = std::min(nn, (b + 1) * node_sum_block);
             for (std::size_t i = b * node_sum_block; i < end; ++i) {
@@ -157,15 +157,18 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
             }
             PART[b] = sum;
         }
-    }
-    StepOutcome out;
-    for (std::size_t b = 0; b < nblocks; ++b) out.sum_applied += PART[b];
-    out.max_unb2 = max_unb2;
-    out.bad_zone = bad_zone;
-    out.bad_node = bad_node;
+        o.max_unb2 = max_unb2;
+        o.bad_zone = bad_zone;
+        o.bad_node = bad_node;
+    };
+    parallel::team_reduce(threads, out, none, loops, [](StepOutcome& t, const StepOutcome& o) {
+        t.max_unb2 = std::max(t.max_unb2, o.max_unb2);
+        t.bad_zone = std::min(t.bad_zone, o.bad_zone);
+        t.bad_node = std::min(t.bad_node, o.bad_node);
+    });
+    // the applied-force sums per block, then in block order: the same for every thread count
+    for (std::size_t b = 0; b < a.nblocks; ++b) out.sum_applied += a.PART[b];
     return out;
 }
 
 }  // namespace dfcouple::fdm
-
-#undef DFCOUPLE_FDM_OMP
