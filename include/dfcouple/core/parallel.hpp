@@ -101,7 +101,8 @@ int team(int nt, F&& f) {
         int size = 1;
 #pragma omp parallel num_threads(nt)
         {
-            const Team t{static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads())};
+            const Team t{.thread = static_cast<std::size_t>(omp_get_thread_num()),
+                         .size = static_cast<std::size_t>(omp_get_num_threads())};
             if (t.thread == 0) size = static_cast<int>(t.size);
             f(t);
         }

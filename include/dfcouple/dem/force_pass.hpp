@@ -13,8 +13,9 @@
 // Threads (OpenMP, when built with it; core/parallel.hpp's parallel::team): the contact
 // list is cut into one fixed chunk per thread where the first body changes; each thread
 // sums into the bodies it owns and into a band buffer for the few beyond, and the bands
-// are added in thread order. A run is thus deterministic for a given thread count; different thread counts differ by the
-// rounding of the sums.
+// are added in thread order. A run is thus deterministic for a given thread count;
+// different thread counts differ by the rounding of the sums. (Its chunks are its own,
+// not parallel::static_chunk: a chunk must own whole bodies to write their sums.)
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

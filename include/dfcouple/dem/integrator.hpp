@@ -1,10 +1,11 @@
 #pragma once
 // dem::Integrator: the body update of a dem::Domain, semi-implicit Euler
 // (v += dt F/m; x += dt v), i.e. leapfrog with the velocities half a step behind the
-// positions; exact for linear and angular momentum. Owns nothing; writes the particles' velocities, positions, angles, kicks and pebble
-// positions, the contact list's largest displacement since the build, and the damping
-// work of the energy books. The damping policy (damping.hpp) acts on the unbalanced
-// force here, before the update.
+// positions; exact for linear and angular momentum. Owns nothing; writes the
+// particles' velocities, positions, angles, kicks and pebble positions, the contact
+// list's largest displacement since the build, and the damping work of the energy
+// books. The damping policy (damping.hpp) acts on the unbalanced force here, before the
+// update.
 //
 // Threads (core/parallel.hpp, parallel::reduce_chunks): the bodies in static chunks; the
 // damping work summed per thread and then in thread order, so a run is deterministic
