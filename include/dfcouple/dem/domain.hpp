@@ -241,6 +241,7 @@ public:
         wall_pass_.run(p_, c_, walls_, s, energy_, steps_, time_);
         p_.passed();
         walls_.last = walls_.now;
+        if (stiff_pass_) crit_ = -1;  // new stiffness sums: a new estimate
         ++passes_;
     }
 
@@ -287,7 +288,15 @@ public:
 
     /// The stability limit estimate (s), rule in timestep.hpp, from the stiffness sums
     /// of the last refreshing pass (every neighbour rebuild and every 16th pass).
-    [[nodiscard]] real critical_dt() const { return critical_step<Law>(p_, stiff_, law_, wall_laws_); }
+    /// The stable-step estimate (s). It changes only when a pass refreshes the stiffness
+    /// sums (or the bodies, walls or laws change), so it is kept between those: the
+    /// coupler asks for it at every step.
+    [[nodiscard]] real critical_dt() const {
+        if (crit_ >= 0 && !dirty_) return crit_;
+        const real dt = critical_step<Law>(p_, stiff_, law_, wall_laws_);
+        if (!dirty_) crit_ = dt;
+        return dt;
+    }
     /// The body that limits critical_dt().
     [[nodiscard]] std::size_t critical_body() const {
         std::size_t b = 0;
@@ -471,6 +480,7 @@ public:
         tmp.p_.update_discs();
         tmp.p_.update_inverse();
         tmp.c_.forget_span();  // the pair list is another one now
+        tmp.crit_ = -1;
         *this = std::move(tmp);
     }
 
@@ -565,6 +575,7 @@ private:
     EnergyAccounts energy_;
     bool dirty_ = true;       ///< the lists are stale (a body, wall or bond was added, the bodies renumbered)
     bool stiff_pass_ = true;  ///< the last pass refreshed the stiffness sums (stiff_)
+    mutable real crit_ = -1;  ///< critical_dt() since the last refreshing pass; < 0: not known
     real time_ = 0;
     std::size_t steps_ = 0, passes_ = 0;
 };
