@@ -23,7 +23,12 @@
 // restore(StateReader&): one state file (core/state.hpp) with the section "Coupler"
 // (time, step count, options, the last exchange), followed by the discrete and the
 // continuum domains' sections, so that a coupled run restarts bit-identically.
+//
+// set_phase_times(&t): an optional wall-clock account (steady_clock) of where step()
+// spends its time (CouplerPhaseTimes); off (a null pointer, the default) it costs one
+// test of that pointer per phase.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
@@ -57,6 +62,20 @@ struct ExchangeRecord {
     CoupledStableStep stable;                     ///< the estimate at this step
 };
 
+/// Seconds step() spent in each phase since the account was attached (or zeroed), on
+/// std::chrono::steady_clock. The interface work is kinematics + loads + coupling.
+struct CouplerPhaseTimes {
+    double stable_step = 0;  ///< the coupled stable-step estimate (stable_step())
+    double kinematics = 0;   ///< continuum -> discrete: apply_kinematics
+    double discrete = 0;     ///< the discrete force passes and integrations (and the exchange observer)
+    double loads = 0;        ///< discrete -> continuum: accumulate_loads
+    double coupling = 0;     ///< setting the continuum's coupling forces
+    double continuum = 0;    ///< the continuum step
+    std::size_t steps = 0;   ///< steps timed
+    [[nodiscard]] double interface() const noexcept { return kinematics + loads + coupling; }
+    [[nodiscard]] double total() const noexcept { return stable_step + interface() + discrete + continuum; }
+};
+
 template <DiscreteDomain D, ContinuumDomain C, Interface<D, C> I>
 class Coupler {
 public:
@@ -81,6 +100,10 @@ public:
     using ExchangeObserver = std::function<void(const D&, const C&, const I&, int)>;
     void set_exchange_observer(ExchangeObserver f) { observer_ = std::move(f); }
 
+    /// Accumulate step()'s phase times into *t (nullptr: stop timing). The coupler does
+    /// not own *t, which must outlive the timing.
+    void set_phase_times(CouplerPhaseTimes* t) noexcept { times_ = t; }
+
     /// The coupled stable-step estimate for the current contacts (see stable_step.hpp).
     [[nodiscard]] CoupledStableStep stable_step() const {
         for (std::size_t n : nodes_) stiffness_[n] = 0;
@@ -101,8 +124,19 @@ public:
     /// One continuum step of length dt, with `substeps` discrete steps of dt / n.
     void step(real dt) {
         if (!(std::isfinite(dt) && dt > 0)) fail_input("Coupler::step dt", dt, "must be finite and > 0");
+        using clock = std::chrono::steady_clock;
+        clock::time_point t0;
+        if (times_) t0 = clock::now();
+        // adds the time since the last lap to `phase` (only when timing)
+        const auto lap = [&](double CouplerPhaseTimes::*phase) {
+            if (!times_) return;
+            const clock::time_point t1 = clock::now();
+            times_->*phase += std::chrono::duration<double>(t1 - t0).count();
+            t0 = t1;
+        };
         ExchangeRecord rec;
         rec.stable = stable_step();
+        lap(&CouplerPhaseTimes::stable_step);
         if (opt_.check_stable_step && dt > rec.stable.window) {
             throw instability_error(fmt::format(
                 "dfcouple: coupled step dt = {:.6g} s exceeds the stable estimate {:.6g} s (continuum alone {:.6g} s, "
@@ -118,11 +152,15 @@ public:
 
         i_.apply_kinematics(c_, d_);
         for (std::size_t k : nodes_) nodal_[k] = Vec2::Zero();
+        lap(&CouplerPhaseTimes::kinematics);
         for (int s = 0; s < n; ++s) {
             dtraits::compute_forces(d_);
             if (observer_) observer_(d_, c_, i_, s);
+            lap(&CouplerPhaseTimes::discrete);
             rec.substep_impulse += i_.accumulate_loads(d_, c_, std::span<Vec2>(nodal_), h);
+            lap(&CouplerPhaseTimes::loads);
             dtraits::integrate(d_, h);
+            lap(&CouplerPhaseTimes::discrete);
         }
         for (std::size_t k : nodes_) {
             const Vec2 f = nodal_[k] / dt;
@@ -133,7 +171,10 @@ public:
             ctraits::set_coupling_force(c_, k, f);
             rec.continuum_impulse += f * dt;
         }
+        lap(&CouplerPhaseTimes::coupling);
         ctraits::step(c_, dt);
+        lap(&CouplerPhaseTimes::continuum);
+        if (times_) ++times_->steps;
         time_ += dt;
         ++steps_;
         last_ = rec;
@@ -225,6 +266,7 @@ private:
     std::vector<std::size_t> nodes_;
     mutable std::vector<real> stiffness_;
     ExchangeObserver observer_;
+    CouplerPhaseTimes* times_ = nullptr;
     real time_ = 0;
     std::size_t steps_ = 0;
     ExchangeRecord last_;
