@@ -501,6 +501,9 @@ private:
     }
 
     static void check_point(const char* field, const Vec2& x) {
+        // set_wall runs for every interface wall at every coupled step: the field names
+        // are formatted only for the message of a point that fails
+        if (std::isfinite(x.x()) && std::isfinite(x.y())) return;
         require_finite(fmt::format("{} x", field), x.x());
         require_finite(fmt::format("{} y", field), x.y());
     }
