@@ -12,12 +12,15 @@
 //            with the coupler's phase account on (Coupler::set_phase_times: wall-clock
 //            laps inside step(), so the interface work is measured where it runs, on
 //            the live state, not replayed);
-//   dem      the same DEM stepped alone `steps` times: compute_forces + integrate at the
-//            same dt, the walls left where the last coupled step put them;
-//   fdm      the same FDM stepped alone `steps` times at the same dt (its coupling
-//            forces stay those of the last coupled step: the same work per step).
-// The alone blocks step the scene's own domains, so the three see the same arrays, the
-// same contacts and the same cache footprint.
+//   dem      a copy of the scene's DEM, as it is after the coupled block, stepped alone
+//            `steps` times: compute_forces + integrate at the same dt, the walls fixed
+//            where the last coupled step put them;
+//   fdm      a copy of the scene's FDM stepped alone `steps` times at the same dt (its
+//            coupling forces stay those of the last coupled step: the same work per step).
+// The copies hold the same bodies, contacts, bonds and zones as the coupled run at that
+// moment; the scene itself is only ever stepped coupled, so its block stays at rest on
+// the layer (stepping the scene's own domains apart would let the layer move under
+// walls the DEM does not see move, and the block would bounce).
 //
 // One JSON line per thread count (bench.hpp's fields; n = discs + zones, so rate is
 // particle-steps + zone-steps per second of the coupled loop):
@@ -31,11 +34,13 @@
 //   loop_s           all coupled timed steps; wall_s the whole case, set-up included
 //   received_over_weight  vertical load the layer received / the block's weight
 //
-// Usage: bench_coupled_block [quick]   (quick: shorter settle, fewer steps and rounds)
+// Usage: bench_coupled_block [quick] [threads]   (quick: shorter settle, fewer steps and
+// rounds; threads: that thread count alone instead of 1 and 2)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 #include <utility>
@@ -122,16 +127,26 @@ void run_case(int threads, const Plan& plan) {
         loop_s += tc;
         coupled.push_back(tc / static_cast<double>(plan.steps));
 
-        t.restart();
-        for (std::int64_t s = 0; s < plan.steps; ++s) {
-            dem.compute_forces();
-            dem.integrate(dt);
+        // the domains alone, on copies of their present state (the scene's own run
+        // goes on undisturbed: stepping the scene's domains apart would let the layer
+        // move under walls that the DEM does not see move, and the block would bounce)
+        {
+            Grains d = dem;
+            t.restart();
+            for (std::int64_t s = 0; s < plan.steps; ++s) {
+                d.compute_forces();
+                d.integrate(dt);
+            }
+            dem_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
+            bench::do_not_optimize(d.unbalanced_force_ratio());
         }
-        dem_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
-
-        t.restart();
-        for (std::int64_t s = 0; s < plan.steps; ++s) soil.step(dt);
-        fdm_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
+        {
+            Soil f = soil;
+            t.restart();
+            for (std::int64_t s = 0; s < plan.steps; ++s) f.step(dt);
+            fdm_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
+            bench::do_not_optimize(f.unbalanced_force_ratio());
+        }
     }
     // the run ends on a coupled step, so the last exchange is the current load
     scene.step(dt);
@@ -141,6 +156,7 @@ void run_case(int threads, const Plan& plan) {
 
     const double c = median(coupled), d = median(dem_alone), f = median(fdm_alone);
     const double total = phases.total();
+    const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
     const std::int64_t timed = static_cast<std::int64_t>(plan.rounds) * plan.steps;
     const bench::Record rec_line{.bench = bench_name,
                                  .case_name = fmt::format("granular_block_t{}", threads),
@@ -178,6 +194,7 @@ void run_case(int threads, const Plan& plan) {
         .add("coupled_step_max_s", *std::max_element(coupled.begin(), coupled.end()))
         .add("received_over_weight", received / weight)
         .add("dem_ratio", dem.unbalanced_force_ratio())
+        .add("omp_wait_policy", wait_policy ? wait_policy : "default")
         .add("load1", bench::load_average());
     j.print();
     bench::note("coupled_block threads {}: {} discs, {} zones; coupled {:.4g} ms/step, DEM alone {:.4g} + FDM alone "
@@ -190,10 +207,22 @@ void run_case(int threads, const Plan& plan) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-    const bool quick = argc > 1 && std::string(argv[1]) == "quick";
-    const Plan plan = quick ? Plan{.settle = 300, .steps = 20, .rounds = 3} : Plan{.settle = 1000, .steps = 200, .rounds = 7};
+    bool quick = false;
+    int only = 0;  // a thread count given on the command line: run that one alone
+    for (int a = 1; a < argc; ++a) {
+        const std::string arg = argv[a];
+        if (arg == "quick") {
+            quick = true;
+        } else if (const int t = std::atoi(arg.c_str()); t > 0) {
+            only = t;
+        } else {
+            std::fprintf(stderr, "bench_coupled_block: unknown argument '%s' (usage: [quick] [threads])\n", argv[a]);
+            return 2;
+        }
+    }
+    const Plan plan = quick ? Plan{.settle = 300, .steps = 20, .rounds = 3} : Plan{.settle = 1500, .steps = 200, .rounds = 7};
 #ifdef _OPENMP
-    const std::vector<int> thread_counts{1, 2};
+    const std::vector<int> thread_counts = only > 0 ? std::vector<int>{only} : std::vector<int>{1, 2};
 #else
     const std::vector<int> thread_counts{1};
     bench::note("built without OpenMP: 1 thread only\n");
