@@ -9,7 +9,8 @@
 // force and moment balance at every exchange (1e-12), and a second twin loaded with the
 // received nodal coupling forces themselves reproduces the coupled profile to the
 // solver's tolerance (the coupling hides no load). Two placements: centred, and
-// off-centre near the left roller.
+// off-centre near the left roller. And the coupler's phase account (the bench's timer)
+// leaves a run bit-identical.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include <span>
 #include <vector>
 
+#include "dfcouple/couple/coupler.hpp"
 #include "dfcouple/couple/interface.hpp"
 #include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/domain.hpp"
@@ -223,4 +225,43 @@ TEST_CASE("granular block on an elastic layer: the settlement profile against an
         CHECK(o.twin_error_block <= block_share_bound);
         CHECK(o.nodal_error <= 1e-3);
     }
+}
+
+TEST_CASE("granular block: the coupler's phase account counts its steps and leaves the run bit-identical",
+          "[scene][granular]") {
+    // two short runs of the centred block, one with the account attached for the middle
+    // 100 of 300 steps: the same state to the bit, and the account holds those 100 steps
+    const auto build = [] {
+        BlockScene scene(scenes::make_layer<Soil>(layer, {.E = E, .nu = nu}, rho_soil), grains());
+        (void)scenes::add_granular_block(scene.dem(), {.x0 = 0.8, .width = 0.4, .height = 0.06, .radius = 0.01});
+        (void)scene.couple("top", wall_law, scenes::ParticleSide::right_of_edges());
+        scene.dem().compute_forces();
+        return scene;
+    };
+    BlockScene plain = build(), timed = build();
+    const double dt = plain.default_dt();
+    REQUIRE(dt == timed.default_dt());
+    CouplerPhaseTimes phases;
+    for (int k = 0; k < 300; ++k) {
+        if (k == 100) timed.coupler().set_phase_times(&phases);
+        if (k == 200) timed.coupler().set_phase_times(nullptr);
+        plain.step(dt);
+        timed.step(dt);
+    }
+    std::size_t differ = 0;
+    for (std::size_t b = 0; b < plain.dem().body_count(); ++b)
+        differ += plain.dem().position(b) != timed.dem().position(b) || plain.dem().velocity(b) != timed.dem().velocity(b);
+    for (std::size_t i = 0; i < plain.soil().node_count(); ++i)
+        differ += plain.soil().node_displacement(i) != timed.soil().node_displacement(i);
+    std::printf("[scene][granular] phase account over 100 of 300 coupled steps: %zu steps timed, %zu bodies or nodes "
+                "differ from the untimed run\n",
+                phases.steps, differ);
+    CHECK(differ == 0);
+    CHECK(phases.steps == 100);
+    // every phase was entered (the laps add elapsed time, never a rate: no timing is judged)
+    CHECK(phases.stable_step > 0);
+    CHECK(phases.interface() > 0);
+    CHECK(phases.discrete > 0);
+    CHECK(phases.continuum > 0);
+    CHECK(timed.dem().wall_contact_count() > 0);  // the block is on the layer: the interface carried loads
 }
