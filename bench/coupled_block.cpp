@@ -26,6 +26,8 @@
 // particle-steps + zone-steps per second of the coupled loop):
 //   coupled_step_s, dem_alone_step_s, fdm_alone_step_s  medians over the rounds (s/step)
 //   overhead_ratio   coupled_step_s / (dem_alone_step_s + fdm_alone_step_s), target <= 1.10
+//   *_cpu_step_s, overhead_ratio_cpu  the same in processor time (std::clock, all threads):
+//                    on a shared machine wall-clock time includes waiting for a core
 //   interface_share  (apply_kinematics + accumulate_loads + setting the coupling forces)
 //                    / the coupled step, from the phase account; target <= 0.05 (the
 //                    edge-wall builder runs once at set-up and is not in it)
@@ -41,6 +43,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <string>
 #include <utility>
@@ -82,9 +85,14 @@ const scenes::GranularBlockSpec block{.x0 = 8, .width = 4, .height = 0.89, .base
                                       .density = 2650, .bond = {.normal_strength = 1e5, .shear_strength = 1e5}};
 
 struct Plan {
+    const char* name = "full";
     std::int64_t settle = 0, steps = 0;
     int rounds = 0;
 };
+
+/// Processor time of the whole process (all its threads), s: unlike wall-clock time
+/// it leaves out the time the process waits for a core on a shared machine.
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -116,16 +124,19 @@ void run_case(int threads, const Plan& plan) {
     Grains& dem = scene.dem();
     Soil& soil = scene.soil();
     CouplerPhaseTimes phases;
-    std::vector<double> coupled, dem_alone, fdm_alone;
+    std::vector<double> coupled, dem_alone, fdm_alone, coupled_cpu, dem_cpu, fdm_cpu;
+    const auto per_step = [&](double s) { return s / static_cast<double>(plan.steps); };
     double loop_s = 0;
     for (int r = 0; r < plan.rounds; ++r) {
         scene.coupler().set_phase_times(&phases);
         bench::Timer t;
+        double c0 = cpu_seconds();
         for (std::int64_t s = 0; s < plan.steps; ++s) scene.step(dt);
         const double tc = t.seconds();
+        coupled_cpu.push_back(per_step(cpu_seconds() - c0));
         scene.coupler().set_phase_times(nullptr);
         loop_s += tc;
-        coupled.push_back(tc / static_cast<double>(plan.steps));
+        coupled.push_back(per_step(tc));
 
         // the domains alone, on copies of their present state (the scene's own run
         // goes on undisturbed: stepping the scene's domains apart would let the layer
@@ -133,18 +144,22 @@ void run_case(int threads, const Plan& plan) {
         {
             Grains d = dem;
             t.restart();
+            c0 = cpu_seconds();
             for (std::int64_t s = 0; s < plan.steps; ++s) {
                 d.compute_forces();
                 d.integrate(dt);
             }
-            dem_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
+            dem_alone.push_back(per_step(t.seconds()));
+            dem_cpu.push_back(per_step(cpu_seconds() - c0));
             bench::do_not_optimize(d.unbalanced_force_ratio());
         }
         {
             Soil f = soil;
             t.restart();
+            c0 = cpu_seconds();
             for (std::int64_t s = 0; s < plan.steps; ++s) f.step(dt);
-            fdm_alone.push_back(t.seconds() / static_cast<double>(plan.steps));
+            fdm_alone.push_back(per_step(t.seconds()));
+            fdm_cpu.push_back(per_step(cpu_seconds() - c0));
             bench::do_not_optimize(f.unbalanced_force_ratio());
         }
     }
@@ -173,6 +188,7 @@ void run_case(int threads, const Plan& plan) {
         .add("broken_bonds", dem.broken_bond_count())
         .add("interface_walls", scene.interface().elements().size())
         .add("wall_contacts", dem.wall_contact_count())
+        .add("plan", plan.name)
         .add("rounds", plan.rounds)
         .add("steps_per_round", plan.steps)
         .add("settle_steps", plan.settle)
@@ -181,6 +197,10 @@ void run_case(int threads, const Plan& plan) {
         .add("dem_alone_step_s", d)
         .add("fdm_alone_step_s", f)
         .add("overhead_ratio", c / (d + f))
+        .add("coupled_cpu_step_s", median(coupled_cpu))
+        .add("dem_alone_cpu_step_s", median(dem_cpu))
+        .add("fdm_alone_cpu_step_s", median(fdm_cpu))
+        .add("overhead_ratio_cpu", median(coupled_cpu) / (median(dem_cpu) + median(fdm_cpu)))
         .add("interface_share", phases.interface() / total)
         .add("stable_share", phases.stable_step / total)
         .add("discrete_share", phases.discrete / total)
@@ -198,9 +218,10 @@ void run_case(int threads, const Plan& plan) {
         .add("load1", bench::load_average());
     j.print();
     bench::note("coupled_block threads {}: {} discs, {} zones; coupled {:.4g} ms/step, DEM alone {:.4g} + FDM alone "
-                "{:.4g} ms/step, overhead ratio {:.4f}; interface share {:.4f}, stable-step share {:.4f}; received / "
-                "weight {:.6f}\n",
-                threads, discs, zones, 1e3 * c, 1e3 * d, 1e3 * f, c / (d + f), phases.interface() / total,
+                "{:.4g} ms/step, overhead ratio {:.4f} (processor time {:.4f}); interface share {:.4f}, stable-step "
+                "share {:.4f}; received / weight {:.6f}\n",
+                threads, discs, zones, 1e3 * c, 1e3 * d, 1e3 * f, c / (d + f),
+                median(coupled_cpu) / (median(dem_cpu) + median(fdm_cpu)), phases.interface() / total,
                 phases.stable_step / total, received / weight);
 }
 
@@ -220,7 +241,8 @@ int main(int argc, char** argv) try {
             return 2;
         }
     }
-    const Plan plan = quick ? Plan{.settle = 300, .steps = 20, .rounds = 3} : Plan{.settle = 1500, .steps = 200, .rounds = 7};
+    const Plan plan = quick ? Plan{.name = "quick", .settle = 300, .steps = 20, .rounds = 3}
+                            : Plan{.name = "full", .settle = 1500, .steps = 200, .rounds = 7};
 #ifdef _OPENMP
     const std::vector<int> thread_counts = only > 0 ? std::vector<int>{only} : std::vector<int>{1, 2};
 #else
