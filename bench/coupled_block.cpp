@@ -172,10 +172,12 @@ void run_case(int threads, const Plan& plan) {
     const double c = median(coupled), d = median(dem_alone), f = median(fdm_alone);
     const double total = phases.total();
     const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
+    // a quick run is its own family, so that its lines never mix with a full run's
+    const std::string family = std::string(plan.name) == "full" ? "granular_block" : "granular_block_quick";
     const std::int64_t timed = static_cast<std::int64_t>(plan.rounds) * plan.steps;
     const bench::Record rec_line{.bench = bench_name,
-                                 .case_name = fmt::format("granular_block_t{}", threads),
-                                 .family = "granular_block",
+                                 .case_name = fmt::format("{}_t{}", family, threads),
+                                 .family = family,
                                  .n = static_cast<std::int64_t>(discs + zones),
                                  .steps = timed,
                                  .threads = threads,
