@@ -26,3 +26,6 @@ dfcouple_add_catch(NAME scene.axisymmetric FILTER "[scene][axisymmetric]" LABELS
 # [scene][block]): the full-width granular block (both splits) and the narrow rigid block
 # (smooth, rough) against the oedometric closed form and an FDM-only rigid footing.
 dfcouple_add_catch(NAME scene.block FILTER "[scene][block]~[slow]" LABELS scene)
+
+# The granular block on the layer against its FDM-only twin (tests/test_granular_block.cpp).
+dfcouple_add_catch(NAME scene.granular FILTER "[scene][granular]" LABELS scene)
