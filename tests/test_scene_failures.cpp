@@ -1,0 +1,287 @@
+// Where the coupled block-on-layer model fails, each provoked and each a clear stop
+// (tags [scene][failure]; docs/scenes.md, "Where the coupled model fails"):
+//   - the coupled stable step against the threshold measured by bisection on a block of
+//     discs over small, light surface zones (the interface term omega_I rules), and the
+//     stop above it: the coupler's refusal, or with its check off an instability_error
+//     naming the step and the body or node;
+//   - a disc shot through an interface wall in one step: the tunnelling stop names the
+//     pebble, its body and the wall;
+//   - the energy of an undamped, frictionless coupled packing over 1e5 steps, and the
+//     impulse handed to the continuum against the one the walls received;
+//   - subcycling (n = 1, 2, 4 at one DEM step): the same equilibrium, and its cost.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dfcouple/couple/coupler.hpp"
+#include "dfcouple/dem/domain.hpp"
+#include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/scenes/block_on_layer.hpp"
+#include "dfcouple/scenes/edge_walls.hpp"
+#include "dfcouple/scenes/scene.hpp"
+
+using namespace dfcouple;
+
+namespace {
+
+constexpr double g = 9.81;
+constexpr double R = 0.01, rho_s = 2650;  // disc radius (m), grain density (kg/m^3)
+
+// Coordinates from a to b in zones of about h (at least one).
+std::vector<double> axis(double a, double b, double h, std::vector<double> xs = {}) {
+    const auto n = static_cast<std::size_t>(std::max(1.0, std::round((b - a) / h)));
+    if (xs.empty()) xs.push_back(a);
+    for (std::size_t k = 1; k <= n; ++k) xs.push_back(k == n ? b : a + (b - a) * static_cast<double>(k) / n);
+    return xs;
+}
+
+// The block scene: a layer [0, W] x [-H, 0] (rollers on the sides, fixed base, gravity),
+// zones of `fine` m under the block (x in [x0 - margin, x1 + margin], the top `fine_depth`)
+// and `coarse` elsewhere; a block of discs (hex_pack) of width bw resting on it.
+struct BlockSpec {
+    double W = 0.6, H = 0.3;
+    double fine = 0.005, coarse = 0.025, fine_depth = 0.02;
+    double block_width = 0.2, block_height = 0.1;
+    double E = 1e6, nu = 0.3, rho = 2000;
+    double load_factor = 1;
+    LinearContact::params grains{1e8, 5e7, 0.5, 0};
+    LinearContact::params wall{1e8, 5e7, 0.5, 0};
+};
+
+template <class Soil>
+Soil block_layer(const BlockSpec& s) {
+    const double x0 = 0.5 * (s.W - s.block_width), x1 = x0 + s.block_width;
+    std::vector<double> xs = axis(0, x0 - 2 * s.fine, s.coarse);
+    xs = axis(x0 - 2 * s.fine, x1 + 2 * s.fine, s.fine, xs);
+    xs = axis(x1 + 2 * s.fine, s.W, s.coarse, xs);
+    std::vector<double> ys = axis(-s.H, -s.fine_depth, s.coarse);
+    ys = axis(-s.fine_depth, 0, s.fine, ys);
+    Soil soil(fdm::rectangle_grid(xs, ys), {.E = s.E, .nu = s.nu}, s.rho);
+    scenes::support_layer(soil, scenes::LayerSpec{.x0 = 0, .width = s.W, .depth = s.H, .gravity = g});
+    if (s.E < 0) soil.initialize_stress(fdm::geostatic_stress(s.rho * g, 0, s.nu / (1 - s.nu)));
+    return soil;
+}
+
+template <class Grains>
+Grains block_discs(const BlockSpec& s, double sink = 1e-6) {
+    dem::DomainOptions o;
+    o.gravity = Vec2(0, -g * s.load_factor);
+    Grains d(s.grains, o);
+    const double x0 = 0.5 * (s.W - s.block_width);
+    for (const Vec2& x : scenes::hex_pack(Vec2(x0, -sink), Vec2(x0 + s.block_width, s.block_height), R))
+        d.add_disc(x, R, rho_s);
+    return d;
+}
+
+// The elastic strain energy of an fdm::Domain<fdm::Elastic> in plane strain from its
+// triangle stresses: each overlay weighted 1/2, per triangle (1/2) sigma : C^-1 : sigma
+// times its area (the mixed discretization's nodal forces are the gradient of this sum:
+// its pressure is uniform over an overlay). With zero initial stress it is the energy of
+// the displacement the stresses belong to (J per m).
+template <class Soil>
+double fdm_strain_energy(const Soil& soil) {
+    const auto& m = soil.material();
+    double e = 0;
+    for (std::size_t z = 0; z < soil.zone_count(); ++z) {
+        const fdm::Quad& q = soil.mesh().zone(z);
+        for (int t = 0; t < 4; ++t) {
+            const auto& tri = Soil::triangles[static_cast<std::size_t>(t)];
+            const Vec2 a = soil.node_reference_position(q[tri[0]]), b = soil.node_reference_position(q[tri[1]]),
+                       c = soil.node_reference_position(q[tri[2]]);
+            const double area = 0.5 * cross(b - a, c - a);
+            const SymTensor& s = soil.triangle_stress(z, t);
+            const double ss = s.xx * s.xx + s.yy * s.yy + s.zz * s.zz + 2 * s.xy * s.xy;
+            const double tr = s.xx + s.yy + s.zz;
+            e += 0.5 * area * ((1 + m.nu) * ss - m.nu * tr * tr) / (2 * m.E);
+        }
+    }
+    return e;
+}
+
+// The coupled energy at the time level of each force pass (one substep), as the
+// coupler's exchange observer: DEM kinetic energy at the pass, contact strain energy
+// (pebble pairs and walls) and gravity potential at the pass; the FDM's positions at the
+// pass are x_n, its stresses after the step belong to them, and its kinetic energy takes
+// the mean of the half-step velocities on either side, (v_{n-1/2} + v_{n+1/2}) / 2.
+template <class Scene>
+struct EnergyMeter {
+    using Dem = typename Scene::dem_type;
+    using Soil = typename Scene::soil_type;
+    using Iface = typename Scene::interface_type;
+    double dt = 0;
+    Vec2 gravity = Vec2(0, -g);          ///< the FDM's
+    double dem_kinetic = 0, dem_strain = 0, dem_gravity = 0;
+    std::vector<Vec2> v_before;
+
+    void operator()(const Dem& d, const Soil& c, const Iface&, int) {
+        dem_kinetic = d.kinetic_energy_at_pass(dt);
+        dem_strain = d.strain_energy();
+        dem_gravity = d.gravity_potential_energy();
+        v_before.resize(c.node_count());
+        for (std::size_t i = 0; i < c.node_count(); ++i) v_before[i] = c.node_velocity(i);
+    }
+    struct Parts {
+        double dem_kinetic, dem_strain, dem_gravity, fdm_kinetic, fdm_strain, fdm_gravity;
+        [[nodiscard]] double total() const {
+            return dem_kinetic + dem_strain + dem_gravity + fdm_kinetic + fdm_strain + fdm_gravity;
+        }
+        [[nodiscard]] double kinetic_strain() const { return dem_kinetic + dem_strain + fdm_kinetic + fdm_strain; }
+    };
+    /// After the coupled step whose pass the observer saw.
+    [[nodiscard]] Parts after_step(const Soil& c) const {
+        Parts p{dem_kinetic, dem_strain, dem_gravity, 0, fdm_strain_energy(c), 0};
+        for (std::size_t i = 0; i < c.node_count(); ++i) {
+            const Vec2 v = c.node_velocity(i);
+            p.fdm_kinetic += 0.5 * c.node_mass(i) * (0.5 * (v + v_before[i])).squaredNorm();
+            const Vec2 x = c.node_position(i) - dt * v;  // x_n = x_{n+1} - dt v_{n+1/2}
+            p.fdm_gravity -= c.node_mass(i) * gravity.dot(x);
+        }
+        return p;
+    }
+};
+
+}  // namespace
+
+using Grains = dem::Domain<LinearContact, dem::LocalDamping>;
+using Soil = fdm::Domain<fdm::Elastic>;
+using BlockScene = scenes::Scene<Grains, Soil>;
+
+
+namespace {
+
+// The threshold scene: the block of 48 discs on small (5 mm), light surface zones; every
+// step check off (the coupler's, the DEM's and the FDM's), so that only the runaway
+// detectors stop a run.
+BlockScene threshold_scene(const BlockSpec& spec, bool checks) {
+    BlockScene s(block_layer<Soil>(spec), block_discs<Grains>(spec), PlaneSlice{}, ShapeFunctionSplit{},
+                 {.coupler = {.substeps = 1, .check_stable_step = checks}});
+    (void)s.couple("top", spec.wall, scenes::ParticleSide::right_of_edges(), {.friction = 0.5});
+    s.dem().set_check_stable_step(checks);
+    s.soil().set_check_stable_step(checks);
+    return s;
+}
+
+struct Trial {
+    bool unstable = false;
+    std::size_t steps = 0;    ///< steps taken (to the stop, when one came)
+    double energy_rise = 0;   ///< largest E - E_0 over the run (J per m)
+    std::string stop;         ///< the instability_error's message
+};
+
+// N steps of dt from the placed block. Unstable: a domain's runaway detector stops the
+// run (instability_error), or the total energy rises above its start (with local damping
+// in both domains a stable run only loses energy; the leapfrog's O(dt^2) wiggle of the
+// mid-step estimate is far below `rise_tol`).
+Trial trial(const BlockSpec& spec, double dt, std::size_t N, double rise_tol) {
+    BlockScene s = threshold_scene(spec, false);
+    EnergyMeter<BlockScene> em;
+    em.dt = dt;
+    s.coupler().set_exchange_observer(std::ref(em));
+    Trial t;
+    double e0 = 0;
+    try {
+        for (; t.steps < N; ++t.steps) {
+            s.step(dt);
+            const double e = em.after_step(s.soil()).total();
+            if (t.steps == 0) e0 = e;
+            t.energy_rise = std::max(t.energy_rise, e - e0);
+            if (t.energy_rise > rise_tol) {
+                t.unstable = true;
+                break;
+            }
+        }
+    } catch (const instability_error& err) {
+        t.unstable = true;
+        t.stop = err.what();
+    }
+    return t;
+}
+
+}  // namespace
+
+TEST_CASE("the coupled stable step against the measured threshold: interface stiffness on light nodes; above it "
+          "the coupler refuses, or the run stops naming the step and the node or body",
+          "[scene][failure]") {
+    BlockSpec spec;
+    spec.load_factor = 10;
+    // the estimate over the settling at half of it: its smallest window (contacts come and
+    // go); the energy scale: the largest kinetic + strain energy of that run
+    BlockScene ref = threshold_scene(spec, false);
+    EnergyMeter<BlockScene> em;
+    ref.coupler().set_exchange_observer(std::ref(em));
+    CoupledStableStep worst;
+    em.dt = 1e-7;
+    ref.step(em.dt);
+    em.dt = 0.5 * ref.stable_step().window;
+    double scale = 0;
+    for (int k = 0; k < 4000; ++k) {
+        ref.step(em.dt);
+        scale = std::max(scale, em.after_step(ref.soil()).kinetic_strain());
+        const CoupledStableStep& st = ref.coupler().last_exchange().stable;
+        if (st.window < worst.window) worst = st;
+    }
+    const double est = worst.window;
+    const double wC2 = 4 / (worst.continuum * worst.continuum), wD2 = 4 / (worst.discrete * worst.discrete);
+    CHECK(worst.interface_omega2 > wC2 + wD2);  // the interface term rules
+    const std::size_t N = 4000;
+    const double rise_tol = 1e-4 * scale;
+    double lo = est, hi = 2 * est;
+    const Trial at_est = trial(spec, est, N, rise_tol);
+    const Trial at_2 = trial(spec, 2 * est, N, rise_tol);
+    CHECK_FALSE(at_est.unstable);
+    CHECK(at_2.unstable);
+    for (int it = 0; it < 7; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (trial(spec, mid, N, rise_tol).unstable ? hi : lo) = mid;
+    }
+    std::printf("[scene][failure] stable step: omega_C^2 = %.3e, omega_I^2 = %.3e, omega_D^2 = %.3e 1/s^2; estimate "
+                "%.4g s; measured threshold %.4g s (%zu steps, energy rise tolerance %.2e J, bisection to 1%%) = "
+                "%.3f x the estimate\n",
+                wC2, worst.interface_omega2, wD2, est, hi, N, rise_tol, hi / est);
+    CHECK(hi >= est);
+    CHECK(hi <= 2 * est);
+
+    // above the threshold with the checks on: the coupler refuses, naming dt and its estimate
+    const double above = 1.25 * hi;
+    {
+        BlockScene s = threshold_scene(spec, true);
+        std::string msg;
+        std::size_t k = 0;
+        try {
+            for (; k < 100; ++k) s.step(above);
+        } catch (const instability_error& err) {
+            msg = err.what();
+        }
+        INFO(msg);
+        REQUIRE_FALSE(msg.empty());
+        CHECK_THAT(msg, Catch::Contains("exceeds the stable estimate") &&
+                            Catch::Contains(fmt::format("dt = {:.6g} s", above)) &&
+                            Catch::Contains(fmt::format("estimate {:.6g} s", s.stable_step().window)));
+        std::printf("[scene][failure] checks on, dt = %.4g s: refused at step %zu: %s\n", above, k, msg.c_str());
+    }
+    // with every check off: a runaway detector stops the run, naming the step and the node or body
+    {
+        BlockScene s = threshold_scene(spec, false);
+        std::string msg;
+        std::size_t k = 0;
+        try {
+            for (; k < 20000; ++k) s.step(above);
+        } catch (const instability_error& err) {
+            msg = err.what();
+        }
+        INFO(msg);
+        REQUIRE_FALSE(msg.empty());
+        CHECK_THAT(msg, Catch::Matches(".*step [0-9]+ \\(t = .*") &&
+                            Catch::Matches(".*(node|body) [0-9]+ .*"));
+        std::printf("[scene][failure] checks off, dt = %.4g s: stopped after %zu coupled steps: %s\n", above, k,
+                    msg.c_str());
+    }
+}
