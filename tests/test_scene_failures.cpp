@@ -285,3 +285,72 @@ TEST_CASE("the coupled stable step against the measured threshold: interface sti
                     msg.c_str());
     }
 }
+
+namespace {
+
+// A disc of radius R above the middle of one surface edge of a coarse layer (20 x 10 zones
+// of 5 cm), shot straight down at `per_step` radii per coupled step of the default step:
+// returns the stop's message ("" when none came in 20 steps), the wall under the disc
+// and the interface element of that wall.
+struct Shot {
+    std::string stop;
+    std::size_t wall = 0, element = 0, element_wall = 0, steps = 0;
+    double dt = 0, speed = 0;
+};
+
+Shot shoot(double per_step) {
+    const scenes::LayerSpec layer{.width = 1, .depth = 0.5, .zones_x = 20, .zones_y = 10, .gravity = g};
+    Soil soil = scenes::make_layer<Soil>(layer, {.E = 1e6, .nu = 0.3}, 2000.0);
+    dem::DomainOptions o;
+    o.gravity = Vec2(0, -g);
+    const LinearContact::params law{1e5, 5e4, 0.5, 0};
+    BlockScene s(std::move(soil), Grains(law, o));
+    const scenes::EdgeWalls& built = s.couple("top", law, scenes::ParticleSide::right_of_edges());
+    const double x = 0.525;  // the middle of the edge from 0.50 to 0.55
+    Shot out;
+    for (std::size_t k = 0; k < built.edges.size(); ++k) {
+        const double xa = s.soil().node_position(built.edges[k].a).x(), xb = s.soil().node_position(built.edges[k].b).x();
+        if (std::min(xa, xb) < x && x < std::max(xa, xb)) {
+            out.wall = built.walls[k];
+            out.element = built.elements[k];
+        }
+    }
+    out.element_wall = s.interface().elements()[out.element].wall;
+    // out of contact by 0.05 R, three steps away
+    s.dem().add_disc(Vec2(x, 1.05 * R + 3 * per_step * R), R, rho_s);
+    out.dt = s.default_dt();
+    out.speed = per_step * R / out.dt;
+    s.dem().set_velocity(0, Vec2(0, -out.speed));
+    try {
+        for (; out.steps < 20; ++out.steps) s.step(out.dt);
+    } catch (const instability_error& err) {
+        out.stop = err.what();
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("a disc that passes an interface wall in one step is stopped, naming the pebble, its body and the wall",
+          "[scene][failure]") {
+    SECTION("0.9 radius per step: the centre crosses the wall's face between two passes (tunnelling)") {
+        const Shot s = shoot(0.9);
+        INFO(s.stop);
+        REQUIRE_FALSE(s.stop.empty());
+        CHECK(s.element_wall == s.wall);
+        CHECK_THAT(s.stop, Catch::Contains(fmt::format("pebble 0 of body 0 went through wall {} (tunnelling)", s.wall)) &&
+                               Catch::Matches(".*at step [0-9]+ \\(t = .*"));
+        std::printf("[scene][failure] disc at %.4g m/s (0.9 R per step of %.4g s) onto interface element %zu (wall "
+                    "%zu): stopped at coupled step %zu: %s\n",
+                    s.speed, s.dt, s.element, s.wall, s.steps, s.stop.c_str());
+    }
+    SECTION("3 radii per step: the disc would jump the wall; it moved more than its radius") {
+        const Shot s = shoot(3);
+        INFO(s.stop);
+        REQUIRE_FALSE(s.stop.empty());
+        CHECK_THAT(s.stop, Catch::Contains("body 0 moved") && Catch::Contains("more than its radius") &&
+                               Catch::Matches(".*at step [0-9]+ \\(t = .*"));
+        std::printf("[scene][failure] disc at %.4g m/s (3 R per step of %.4g s): stopped at coupled step %zu: %s\n",
+                    s.speed, s.dt, s.steps, s.stop.c_str());
+    }
+}
