@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -119,7 +120,8 @@ struct EnergyMeter {
     double dt = 0;
     Vec2 gravity = Vec2(0, -g);          ///< the FDM's
     double dem_kinetic = 0, dem_strain = 0, dem_gravity = 0;
-    std::vector<Vec2> v_before;
+    std::vector<Vec2> v_before, dem_v_before;
+    std::vector<double> dem_w_before;
 
     void operator()(const Dem& d, const Soil& c, const Iface&, int) {
         dem_kinetic = d.kinetic_energy_at_pass(dt);
@@ -127,20 +129,38 @@ struct EnergyMeter {
         dem_gravity = d.gravity_potential_energy();
         v_before.resize(c.node_count());
         for (std::size_t i = 0; i < c.node_count(); ++i) v_before[i] = c.node_velocity(i);
+        dem_v_before.resize(d.body_count());
+        dem_w_before.resize(d.body_count());
+        for (std::size_t b = 0; b < d.body_count(); ++b) {
+            dem_v_before[b] = d.velocity(b);
+            dem_w_before[b] = d.spin(b);
+        }
     }
     struct Parts {
         double dem_kinetic, dem_strain, dem_gravity, fdm_kinetic, fdm_strain, fdm_gravity;
+        double dem_kinetic_product = 0, fdm_kinetic_product = 0;
         [[nodiscard]] double total() const {
             return dem_kinetic + dem_strain + dem_gravity + fdm_kinetic + fdm_strain + fdm_gravity;
+        }
+        /// With the kinetic energies as 1/2 v_{n-1/2} . M v_{n+1/2}: the energy the leapfrog keeps
+        /// exactly for linear forces (a contact's onset and release are what is not linear).
+        [[nodiscard]] double total_product() const {
+            return dem_kinetic_product + dem_strain + dem_gravity + fdm_kinetic_product + fdm_strain + fdm_gravity;
         }
         [[nodiscard]] double kinetic_strain() const { return dem_kinetic + dem_strain + fdm_kinetic + fdm_strain; }
     };
     /// After the coupled step whose pass the observer saw.
-    [[nodiscard]] Parts after_step(const Soil& c) const {
+    [[nodiscard]] Parts after_step(const Soil& c) const { return after_step(c, nullptr); }
+    [[nodiscard]] Parts after_step(const Soil& c, const Dem* d) const {
         Parts p{dem_kinetic, dem_strain, dem_gravity, 0, fdm_strain_energy(c), 0};
+        if (d)
+            for (std::size_t b = 0; b < d->body_count(); ++b)
+                p.dem_kinetic_product += 0.5 * d->mass(b) * d->velocity(b).dot(dem_v_before[b]) +
+                                         0.5 * d->inertia(b) * d->spin(b) * dem_w_before[b];
         for (std::size_t i = 0; i < c.node_count(); ++i) {
             const Vec2 v = c.node_velocity(i);
             p.fdm_kinetic += 0.5 * c.node_mass(i) * (0.5 * (v + v_before[i])).squaredNorm();
+            p.fdm_kinetic_product += 0.5 * c.node_mass(i) * v.dot(v_before[i]);
             const Vec2 x = c.node_position(i) - dt * v;  // x_n = x_{n+1} - dt v_{n+1/2}
             p.fdm_gravity -= c.node_mass(i) * gravity.dot(x);
         }
@@ -353,4 +373,168 @@ TEST_CASE("a disc that passes an interface wall in one step is stopped, naming t
         std::printf("[scene][failure] disc at %.4g m/s (3 R per step of %.4g s): stopped at coupled step %zu: %s\n",
                     s.speed, s.dt, s.steps, s.stop.c_str());
     }
+}
+
+namespace {
+
+using FreeGrains = dem::Domain<LinearContact, dem::NoDamping>;
+using FreeSoil = fdm::Domain<fdm::Elastic, fdm::PlaneStrain, fdm::NoDamping>;
+using FreeScene = scenes::Scene<FreeGrains, FreeSoil>;
+
+struct EnergyRun {
+    std::size_t discs = 0, zones = 0, steps = 0, relax_steps = 0;
+    double dt = 0, e_osc = 0, kinetic_max = 0;
+    double held_max = 0;                    ///< largest kinetic + strain energy, both domains (J)
+    std::size_t pairs_min = 1000000, pairs_max = 0;  ///< pebble-pair contacts over the run
+    double worst = 0, drift = 0;            ///< product form: largest |E - E0| / E_osc; mean last tenth - first
+    double worst_mid = 0, drift_mid = 0;    ///< with the kinetic energies at the pass / mid-step
+    double worst_held = 0;                  ///< largest |E - E0| / held_max
+    double impulse = 0;                     ///< largest |J_continuum - J_substeps| / |J_substeps|
+    double seconds = 0;
+};
+
+// A hexagonal packing (radius R, between two rigid side walls that do no work) on an
+// undamped elastic layer of nx x ny zones of 5 cm, gravity on, mu = 0, no dashpots, no
+// damping in either domain. The packing is shifted by R/2 off the mesh nodes (a disc over
+// a node switches between one vertex contact and two face contacts of full stiffness as
+// the surface bulges or dimples under it: its contact energy jumps, docs/scenes.md).
+// It is brought to rest first (kinetic damping: every velocity zeroed at each peak of the
+// kinetic energy) at a fixed step, default_dt() of the settled contacts; then every disc
+// is given a downward velocity v0, small enough that no contact opens, and the scene
+// runs `steps` coupled steps of that step. E_osc = the kick's kinetic energy.
+EnergyRun energy_run(std::size_t nx, std::size_t ny, double pack_width, double pack_height, std::size_t steps,
+                     double dt_factor = 1) {
+    const double h = 0.05, v0 = 2e-3;
+    const scenes::LayerSpec layer{.width = h * nx, .depth = h * ny, .zones_x = nx, .zones_y = ny, .gravity = g};
+    FreeSoil soil = scenes::make_layer<FreeSoil>(layer, {.E = 1e6, .nu = 0.3}, 2000.0);
+    dem::DomainOptions o;
+    o.gravity = Vec2(0, -g);
+    // the coupler's check guards the coupled step; the DEM's own (0.5 x its critical
+    // step on the contacts of the current pass) would refuse default_dt() whenever a
+    // contact forms, since the estimate reads the last pass's contacts
+    o.safety = 1;
+    const LinearContact::params law{1e6, 5e5, 0, 0};
+    FreeGrains grains(law, o);
+    const double x0 = 0.5 * (layer.width - pack_width) + 0.5 * R, x1 = x0 + pack_width;
+    for (const Vec2& x : scenes::hex_pack(Vec2(x0, 0), Vec2(x1, pack_height), R)) grains.add_disc(x, R, rho_s);
+    grains.add_wall(Vec2(x0, 0), Vec2(x0, 2 * pack_height));
+    grains.add_wall(Vec2(x1, 0), Vec2(x1, 2 * pack_height));
+    FreeScene s(std::move(soil), std::move(grains));
+    (void)s.couple("top", law, scenes::ParticleSide::right_of_edges());
+    FreeGrains& d = s.dem();
+    FreeSoil& c = s.soil();
+    EnergyRun r;
+    r.discs = d.body_count();
+    r.zones = c.zone_count();
+    r.steps = steps;
+    // rest: kinetic damping at half the default step of the touching packing
+    d.compute_forces();  // the estimate reads the contacts of the last force pass
+    const double dt_relax = 0.5 * s.default_dt();
+    const auto kinetic = [&] { return d.kinetic_energy() + c.kinetic_energy(); };
+    double ke_prev = 0;
+    for (; r.relax_steps < 40000; ++r.relax_steps) {
+        s.step(dt_relax);
+        const double ke = kinetic();
+        if (ke < ke_prev) {
+            for (std::size_t b = 0; b < d.body_count(); ++b) {
+                d.set_velocity(b, Vec2::Zero());
+                d.set_spin(b, 0);
+            }
+            for (std::size_t i = 0; i < c.node_count(); ++i) c.set_node_velocity(i, Vec2::Zero());
+            ke_prev = 0;
+            if (d.unbalanced_force_ratio() < 1e-6 && c.unbalanced_force_ratio() < 1e-6) break;
+        } else {
+            ke_prev = ke;
+        }
+    }
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        d.set_velocity(b, Vec2(0, -v0));
+        d.set_spin(b, 0);
+        r.e_osc += 0.5 * d.mass(b) * v0 * v0;
+    }
+    for (std::size_t i = 0; i < c.node_count(); ++i) c.set_node_velocity(i, Vec2::Zero());
+
+    EnergyMeter<FreeScene> em;
+    s.coupler().set_exchange_observer(std::ref(em));
+    em.dt = dt_factor * s.default_dt();
+    r.dt = em.dt;
+    const std::size_t tenth = steps / 10;
+    double e0 = 0, e0m = 0, first = 0, last = 0, first_m = 0, last_m = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < steps; ++k) {
+        s.step(em.dt);
+        const auto p = em.after_step(c, &d);
+        const double e = p.total_product(), em_ = p.total();
+        if (k == 0) {
+            e0 = e;
+            e0m = em_;
+        }
+        r.kinetic_max = std::max(r.kinetic_max, p.dem_kinetic + p.fdm_kinetic);
+        r.held_max = std::max(r.held_max, p.kinetic_strain());
+        r.pairs_min = std::min(r.pairs_min, d.contact_count());
+        r.pairs_max = std::max(r.pairs_max, d.contact_count());
+        r.worst = std::max(r.worst, std::abs(e - e0));
+        r.worst_mid = std::max(r.worst_mid, std::abs(em_ - e0m));
+        if (k < tenth) {
+            first += (e - e0) / tenth;
+            first_m += (em_ - e0m) / tenth;
+        }
+        if (k >= steps - tenth) {
+            last += (e - e0) / tenth;
+            last_m += (em_ - e0m) / tenth;
+        }
+        const ExchangeRecord& rec = s.coupler().last_exchange();
+        if (rec.substep_impulse.norm() > 0)
+            r.impulse =
+                std::max(r.impulse, (rec.continuum_impulse - rec.substep_impulse).norm() / rec.substep_impulse.norm());
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.worst_held = r.worst / r.held_max;
+    r.worst /= r.e_osc;
+    r.worst_mid /= r.e_osc;
+    r.drift = (last - first) / r.e_osc;
+    r.drift_mid = (last_m - first_m) / r.e_osc;
+    return r;
+}
+
+void report(const char* name, const EnergyRun& r) {
+    std::printf("[scene][failure] energy, %s: %zu discs, %zu zones, at rest after %zu steps, kicked (E_osc %.4e J), "
+                "%zu steps of %.4g s: |E - E0| <= %.2e of the largest kinetic + strain energy (%.4e J), %.2e of E_osc, "
+                "drift %.2e of E_osc (kinetic energies 1/2 v_{n-1/2}.M v_{n+1/2}); %.2e, drift %.2e of E_osc (at the "
+                "pass / mid-step velocities); pair contacts %zu..%zu; impulse handed over vs received %.2e; %.2f s\n",
+                name, r.discs, r.zones, r.relax_steps, r.e_osc, r.steps, r.dt, r.worst_held, r.held_max, r.worst,
+                r.drift, r.worst_mid, r.drift_mid, r.pairs_min, r.pairs_max, r.impulse, r.seconds);
+}
+
+}  // namespace
+
+// The gate of 1e-3 is on the energy the system holds (the largest kinetic + strain
+// energy: gravity's potential has an arbitrary datum); against E_osc, the kick's energy,
+// the packing's unloaded pair contacts (a hexagonal packing without friction has
+// horizontal neighbours that carry almost nothing) open and close as it vibrates, and
+// each such event costs the leapfrog an energy error that falls steeply with the step:
+// at the default step it is a few 1e-3 of E_osc, at half of it below 1e-3.
+TEST_CASE("the coupled energy of an undamped frictionless packing resting on an elastic layer over 1e5 steps; the "
+          "impulse handed to the continuum equals the walls' impulse",
+          "[scene][failure]") {
+    const EnergyRun r = energy_run(8, 4, 0.2, 0.07, 100000);
+    report("8 x 4 zones, the default step", r);
+    CHECK(r.worst_held <= 1e-3);
+    CHECK(r.impulse <= 1e-12);
+    const EnergyRun half = energy_run(8, 4, 0.2, 0.07, 20000, 0.5);
+    report("8 x 4 zones, half the default step", half);
+    CHECK(half.worst <= 1e-3);
+    CHECK(half.impulse <= 1e-12);
+}
+
+TEST_CASE("the coupled energy of an undamped frictionless packing on an elastic layer: a larger scene over 1e5 steps",
+          "[scene][failure][slow]") {
+    const EnergyRun r = energy_run(16, 8, 0.4, 0.1, 100000);
+    report("16 x 8 zones, the default step", r);
+    CHECK(r.worst_held <= 1e-3);
+    CHECK(r.impulse <= 1e-12);
+    const EnergyRun half = energy_run(16, 8, 0.4, 0.1, 100000, 0.5);
+    report("16 x 8 zones, half the default step", half);
+    CHECK(half.worst <= 1e-3);
+    CHECK(half.impulse <= 1e-12);
 }
