@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -537,4 +536,111 @@ TEST_CASE("the coupled energy of an undamped frictionless packing on an elastic 
     report("16 x 8 zones, half the default step", half);
     CHECK(half.worst <= 1e-3);
     CHECK(half.impulse <= 1e-12);
+}
+
+namespace {
+
+struct Settled {
+    int substeps = 1;
+    double dt = 0, h = 0, window = 0;     ///< continuum step, DEM step, coupled window at the end (s)
+    double settlement = 0, load = 0;      ///< surface settlement under the block's centre (m), load received (N/m)
+    scenes::EquilibriumResult eq;
+    double seconds = 0;
+};
+
+// The subcycling scene: a block of 19 discs (two rows, 0.2 m wide) on a layer 0.4 m wide and
+// 0.1 m deep of 16 x 4 uniform zones (E = 10 MPa), stiff grains against soft light zones
+// (the DEM's term rules the window), local damping in both domains.
+BlockSpec subcycling_spec() {
+    BlockSpec spec;
+    spec.W = 0.4;
+    spec.H = 0.1;
+    spec.fine = spec.coarse = 0.025;
+    spec.fine_depth = 0.025;
+    spec.block_height = 0.04;
+    spec.E = 1e7;
+    spec.grains = {1e7, 5e6, 0.5, 0};
+    spec.wall = {1e7, 5e6, 0.5, 0};
+    return spec;
+}
+
+// mu = 0 everywhere (grains and interface, the block held between two rigid side walls):
+// no tangential force, so the static state does not depend on the path that led to it.
+BlockScene subcycling_scene(int n, bool friction) {
+    BlockSpec spec = subcycling_spec();
+    if (!friction) spec.grains.mu = spec.wall.mu = 0;
+    Grains d = block_discs<Grains>(spec);
+    if (!friction) {
+        const double x0 = 0.5 * (spec.W - spec.block_width), x1 = x0 + spec.block_width;
+        d.add_wall(Vec2(x0, 0), Vec2(x0, 2 * spec.block_height));
+        d.add_wall(Vec2(x1, 0), Vec2(x1, 2 * spec.block_height));
+    }
+    BlockScene s(block_layer<Soil>(spec), std::move(d), PlaneSlice{}, ShapeFunctionSplit{},
+                 {.coupler = {.substeps = n}});
+    (void)s.couple("top", spec.wall, scenes::ParticleSide::right_of_edges(), {.friction = spec.wall.mu});
+    return s;
+}
+
+// Runs the scene with n substeps of the DEM step h (the continuum step n h) until both
+// unbalanced-force ratios are <= `ratio`.
+Settled settle(int n, double h, bool friction, double ratio, std::size_t max_steps) {
+    BlockScene s = subcycling_scene(n, friction);
+    const double W = subcycling_spec().W;
+    std::size_t centre = 0;
+    for (std::size_t i = 0; i < s.soil().node_count(); ++i)
+        if ((s.soil().node_reference_position(i) - Vec2(0.5 * W, 0)).norm() < 1e-9) centre = i;
+    Settled out;
+    out.substeps = n;
+    out.h = h;
+    out.dt = n * h;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.eq = s.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50, .dt = out.dt});
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.window = s.stable_step().window;
+    out.settlement = -s.soil().node_displacement(centre).y();
+    out.load = -s.coupler().last_exchange().continuum_impulse.y() / out.dt;
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("subcycling the block scene (n = 1, 2, 4 at one DEM step): the same equilibrium, and its cost",
+          "[scene][failure]") {
+    const double ratio = 1e-9;
+    for (const bool friction : {false, true}) {
+        // the DEM step: half the subcycled window of n = 4, over 4 (so 4 h and 2 h stay
+        // inside the windows of n = 4 and n = 2)
+        double h = 0;
+        {
+            BlockScene s = subcycling_scene(4, friction);
+            s.dem().compute_forces();
+            h = 0.5 * s.stable_step().window / 4;
+        }
+        std::vector<Settled> runs;
+        for (int n : {1, 2, 4}) {
+            runs.push_back(settle(n, h, friction, ratio, 100000));
+            const Settled& r = runs.back();
+            const double ds = std::abs(r.settlement / runs[0].settlement - 1), dl = std::abs(r.load / runs[0].load - 1);
+            std::printf("[scene][failure] subcycling, %s: n = %d, DEM step %.4g s, continuum step %.4g s (window %.4g "
+                        "s): %zu coupled steps (%zu DEM steps) to ratios %.1e / %.1e; settlement %.10e m (%.1e from n = "
+                        "1), load %.10e N/m (%.1e); %.3f s\n",
+                        friction ? "mu = 0.5" : "mu = 0", n, r.h, r.dt, r.window, r.eq.steps,
+                        r.eq.steps * static_cast<std::size_t>(n), r.eq.dem_ratio, r.eq.fdm_ratio, r.settlement, ds,
+                        r.load, dl, r.seconds);
+            CHECK(r.eq.converged);
+            CHECK(r.dt <= r.window);
+            CHECK(dl <= 1e-6);
+            if (!friction) CHECK(ds <= 1e-6);
+        }
+        if (friction) {
+            // with friction the static state depends on the path: n = 1 at 3/4 of the step
+            // lands elsewhere too, by as much as the subcycled runs do
+            const Settled r = settle(1, 0.75 * h, friction, ratio, 100000);
+            const double ds = std::abs(r.settlement / runs[0].settlement - 1);
+            std::printf("[scene][failure] subcycling, mu = 0.5: n = 1 at 3/4 of the DEM step: settlement %.10e m (%.1e "
+                        "from the step h), load %.10e N/m\n",
+                        r.settlement, ds, r.load);
+            CHECK(ds > 1e-4);
+        }
+    }
 }
