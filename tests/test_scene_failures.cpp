@@ -43,9 +43,11 @@ std::vector<double> axis(double a, double b, double h, std::vector<double> xs = 
     return xs;
 }
 
-// The block scene: a layer [0, W] x [-H, 0] (rollers on the sides, fixed base, gravity),
-// zones of `fine` m under the block (x in [x0 - margin, x1 + margin], the top `fine_depth`)
-// and `coarse` elsewhere; a block of discs (hex_pack) of width bw resting on it.
+// The block scene: a layer [0, W] x [-H, 0] (rollers on the sides, fixed base, gravity,
+// zero initial stress), zones of `fine` m under the block (x within 2 fine zones of the
+// block, the top `fine_depth`) and of about `coarse` m elsewhere; a block of discs
+// (hex_pack, radius R) block_width x block_height, its bottom row sunk 1 micron into the
+// surface, under the DEM's gravity load_factor x g (a surcharge on the block).
 struct BlockSpec {
     double W = 0.6, H = 0.3;
     double fine = 0.005, coarse = 0.025, fine_depth = 0.02;
@@ -66,7 +68,6 @@ Soil block_layer(const BlockSpec& s) {
     ys = axis(-s.fine_depth, 0, s.fine, ys);
     Soil soil(fdm::rectangle_grid(xs, ys), {.E = s.E, .nu = s.nu}, s.rho);
     scenes::support_layer(soil, scenes::LayerSpec{.x0 = 0, .width = s.W, .depth = s.H, .gravity = g});
-    if (s.E < 0) soil.initialize_stress(fdm::geostatic_stress(s.rho * g, 0, s.nu / (1 - s.nu)));
     return soil;
 }
 
@@ -109,8 +110,9 @@ double fdm_strain_energy(const Soil& soil) {
 // The coupled energy at the time level of each force pass (one substep), as the
 // coupler's exchange observer: DEM kinetic energy at the pass, contact strain energy
 // (pebble pairs and walls) and gravity potential at the pass; the FDM's positions at the
-// pass are x_n, its stresses after the step belong to them, and its kinetic energy takes
-// the mean of the half-step velocities on either side, (v_{n-1/2} + v_{n+1/2}) / 2.
+// pass are x_n, its stresses after the step belong to them. Two kinetic energies: with
+// the DEM's velocities at the pass and the FDM's mean (v_{n-1/2} + v_{n+1/2}) / 2 (an
+// O((omega dt)^2) wiggle), and as 1/2 v_{n-1/2} . M v_{n+1/2} in both (n = 1 only).
 template <class Scene>
 struct EnergyMeter {
     using Dem = typename Scene::dem_type;
@@ -173,7 +175,6 @@ using Grains = dem::Domain<LinearContact, dem::LocalDamping>;
 using Soil = fdm::Domain<fdm::Elastic>;
 using BlockScene = scenes::Scene<Grains, Soil>;
 
-
 namespace {
 
 // The threshold scene: the block of 48 discs on small (5 mm), light surface zones; every
@@ -196,9 +197,12 @@ struct Trial {
 };
 
 // N steps of dt from the placed block. Unstable: a domain's runaway detector stops the
-// run (instability_error), or the total energy rises above its start (with local damping
-// in both domains a stable run only loses energy; the leapfrog's O(dt^2) wiggle of the
-// mid-step estimate is far below `rise_tol`).
+// run (instability_error), or the total energy rises above its start by rise_tol (with
+// local damping in both domains a stable run only loses energy: the runs below the
+// threshold measured a rise of 0). N = 4000: a linear mode 1 % above its limit
+// (omega dt = 2.02) grows its amplitude by about 1.3 per step, so N resolves the threshold
+// well within the bisection's 1 %; what grows slower is the chatter of contacts that
+// open at the amplitude of their static overlap, which N bounds (docs/scenes.md).
 Trial trial(const BlockSpec& spec, double dt, std::size_t N, double rise_tol) {
     BlockScene s = threshold_scene(spec, false);
     EnergyMeter<BlockScene> em;
