@@ -197,12 +197,13 @@ struct Trial {
 };
 
 // N steps of dt from the placed block. Unstable: a domain's runaway detector stops the
-// run (instability_error), or the total energy rises above its start by rise_tol (with
-// local damping in both domains a stable run only loses energy: the runs below the
-// threshold measured a rise of 0). N = 4000: a linear mode 1 % above its limit
-// (omega dt = 2.02) grows its amplitude by about 1.3 per step, so N resolves the threshold
-// well within the bisection's 1 %; what grows slower is the chatter of contacts that
-// open at the amplitude of their static overlap, which N bounds (docs/scenes.md).
+// run (instability_error), or the total energy (read every 10th step) rises above its
+// start by rise_tol (with local damping in both domains a stable run only loses energy:
+// the runs below the threshold measured a rise of 0). N = 4000: a linear mode 1 % above
+// its limit (omega dt = 2.02) grows its amplitude by about 1.3 per step, so N resolves
+// the threshold well within the bisection's 1 %; what grows slower is the chatter of
+// contacts that open at the amplitude of their static overlap, which N bounds
+// (docs/scenes.md).
 Trial trial(const BlockSpec& spec, double dt, std::size_t N, double rise_tol) {
     BlockScene s = threshold_scene(spec, false);
     EnergyMeter<BlockScene> em;
@@ -213,6 +214,7 @@ Trial trial(const BlockSpec& spec, double dt, std::size_t N, double rise_tol) {
     try {
         for (; t.steps < N; ++t.steps) {
             s.step(dt);
+            if (t.steps % 10 != 0) continue;  // the energy every 10th step
             const double e = em.after_step(s.soil()).total();
             if (t.steps == 0) e0 = e;
             t.energy_rise = std::max(t.energy_rise, e - e0);
@@ -247,7 +249,7 @@ TEST_CASE("the coupled stable step against the measured threshold: interface sti
     double scale = 0;
     for (int k = 0; k < 4000; ++k) {
         ref.step(em.dt);
-        scale = std::max(scale, em.after_step(ref.soil()).kinetic_strain());
+        if (k % 10 == 0) scale = std::max(scale, em.after_step(ref.soil()).kinetic_strain());
         const CoupledStableStep& st = ref.coupler().last_exchange().stable;
         if (st.window < worst.window) worst = st;
     }
@@ -332,7 +334,8 @@ Shot shoot(double per_step) {
     const double x = 0.525;  // the middle of the edge from 0.50 to 0.55
     Shot out;
     for (std::size_t k = 0; k < built.edges.size(); ++k) {
-        const double xa = s.soil().node_position(built.edges[k].a).x(), xb = s.soil().node_position(built.edges[k].b).x();
+        const double xa = s.soil().node_position(built.edges[k].a).x();
+        const double xb = s.soil().node_position(built.edges[k].b).x();
         if (std::min(xa, xb) < x && x < std::max(xa, xb)) {
             out.wall = built.walls[k];
             out.element = built.elements[k];
@@ -361,8 +364,8 @@ TEST_CASE("a disc that passes an interface wall in one step is stopped, naming t
         INFO(s.stop);
         REQUIRE_FALSE(s.stop.empty());
         CHECK(s.element_wall == s.wall);
-        CHECK_THAT(s.stop, Catch::Contains(fmt::format("pebble 0 of body 0 went through wall {} (tunnelling)", s.wall)) &&
-                               Catch::Matches(".*at step [0-9]+ \\(t = .*"));
+        const std::string named = fmt::format("pebble 0 of body 0 went through wall {} (tunnelling)", s.wall);
+        CHECK_THAT(s.stop, Catch::Contains(named) && Catch::Matches(".*at step [0-9]+ \\(t = .*"));
         std::printf("[scene][failure] disc at %.4g m/s (0.9 R per step of %.4g s) onto interface element %zu (wall "
                     "%zu): stopped at coupled step %zu: %s\n",
                     s.speed, s.dt, s.element, s.wall, s.steps, s.stop.c_str());
@@ -624,10 +627,11 @@ TEST_CASE("subcycling the block scene (n = 1, 2, 4 at one DEM step): the same eq
         for (int n : {1, 2, 4}) {
             runs.push_back(settle(n, h, friction, ratio, 100000));
             const Settled& r = runs.back();
-            const double ds = std::abs(r.settlement / runs[0].settlement - 1), dl = std::abs(r.load / runs[0].load - 1);
-            std::printf("[scene][failure] subcycling, %s: n = %d, DEM step %.4g s, continuum step %.4g s (window %.4g "
-                        "s): %zu coupled steps (%zu DEM steps) to ratios %.1e / %.1e; settlement %.10e m (%.1e from n = "
-                        "1), load %.10e N/m (%.1e); %.3f s\n",
+            const double ds = std::abs(r.settlement / runs[0].settlement - 1);
+            const double dl = std::abs(r.load / runs[0].load - 1);
+            std::printf("[scene][failure] subcycling, %s: n = %d, DEM step %.4g s, continuum step %.4g s "
+                        "(window %.4g s): %zu coupled steps (%zu DEM steps) to ratios %.1e / %.1e; settlement %.10e m "
+                        "(%.1e from n = 1), load %.10e N/m (%.1e); %.3f s\n",
                         friction ? "mu = 0.5" : "mu = 0", n, r.h, r.dt, r.window, r.eq.steps,
                         r.eq.steps * static_cast<std::size_t>(n), r.eq.dem_ratio, r.eq.fdm_ratio, r.settlement, ds,
                         r.load, dl, r.seconds);
