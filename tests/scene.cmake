@@ -29,3 +29,7 @@ dfcouple_add_catch(NAME scene.block FILTER "[scene][block]~[slow]" LABELS scene)
 
 # The granular block on the layer against its FDM-only twin (tests/test_granular_block.cpp).
 dfcouple_add_catch(NAME scene.granular FILTER "[scene][granular]" LABELS scene)
+
+# Where the coupled model fails (tests/test_scene_failures.cpp, tags [scene][failure]).
+dfcouple_add_catch(NAME scene.failure FILTER "[scene][failure]~[slow]" LABELS scene)
+dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABELS scene slow)
