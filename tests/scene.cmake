@@ -25,11 +25,15 @@ dfcouple_add_catch(NAME scene.axisymmetric FILTER "[scene][axisymmetric]" LABELS
 # The block on an elastic layer in plane strain (tests/test_block_on_layer.cpp, tags
 # [scene][block]): the full-width granular block (both splits) and the narrow rigid block
 # (smooth, rough) against the oedometric closed form and an FDM-only rigid footing.
-dfcouple_add_catch(NAME scene.block FILTER "[scene][block]~[slow]" LABELS scene)
+dfcouple_add_catch(NAME scene.block FILTER "[scene][block]~[narrow]~[slow]" LABELS scene)
+dfcouple_add_catch(NAME scene.block_narrow FILTER "[scene][block][narrow]~[slow]" LABELS scene)
 
 # The granular block on the layer against its FDM-only twin (tests/test_granular_block.cpp).
 dfcouple_add_catch(NAME scene.granular FILTER "[scene][granular]" LABELS scene)
 
 # Where the coupled model fails (tests/test_scene_failures.cpp, tags [scene][failure]).
-dfcouple_add_catch(NAME scene.failure FILTER "[scene][failure]~[slow]" LABELS scene)
+dfcouple_add_catch(NAME scene.failure_stability FILTER "[scene][failure][stability]" LABELS scene)
+dfcouple_add_catch(NAME scene.failure_tunnelling FILTER "[scene][failure][tunnelling]" LABELS scene)
+dfcouple_add_catch(NAME scene.failure_energy FILTER "[scene][failure][energy]~[slow]" LABELS scene)
+dfcouple_add_catch(NAME scene.failure_subcycling FILTER "[scene][failure][subcycling]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABELS scene slow)

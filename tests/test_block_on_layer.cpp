@@ -361,13 +361,13 @@ TEST_CASE("block on a layer: with a frictional interface the Omega split's power
 
 TEST_CASE("block on a layer: a narrow smooth rigid block settles and loads the layer like an FDM rigid footing "
           "carrying the same load",
-          "[scene][block]") {
+          "[scene][block][narrow]") {
     narrow_block_case(fdm::FootingBase::smooth);
 }
 
 TEST_CASE("block on a layer: a narrow rough rigid block (no slip) settles and loads the layer like a rough FDM "
           "rigid footing carrying the same load",
-          "[scene][block]") {
+          "[scene][block][narrow]") {
     narrow_block_case(fdm::FootingBase::rough);
 }
 

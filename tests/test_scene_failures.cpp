@@ -234,7 +234,7 @@ Trial trial(const BlockSpec& spec, double dt, std::size_t N, double rise_tol) {
 
 TEST_CASE("the coupled stable step against the measured threshold: interface stiffness on light nodes; above it "
           "the coupler refuses, or the run stops naming the step and the node or body",
-          "[scene][failure]") {
+          "[scene][failure][stability]") {
     BlockSpec spec;
     spec.load_factor = 10;
     // the estimate over the settling at half of it: its smallest window (contacts come and
@@ -358,7 +358,7 @@ Shot shoot(double per_step) {
 }  // namespace
 
 TEST_CASE("a disc that passes an interface wall in one step is stopped, naming the pebble, its body and the wall",
-          "[scene][failure]") {
+          "[scene][failure][tunnelling]") {
     SECTION("0.9 radius per step: the centre crosses the wall's face between two passes (tunnelling)") {
         const Shot s = shoot(0.9);
         INFO(s.stop);
@@ -522,7 +522,7 @@ void report(const char* name, const EnergyRun& r) {
 // at the default step it is a few 1e-3 of E_osc, at half of it below 1e-3.
 TEST_CASE("the coupled energy of an undamped frictionless packing resting on an elastic layer over 1e5 steps; the "
           "impulse handed to the continuum equals the walls' impulse",
-          "[scene][failure]") {
+          "[scene][failure][energy]") {
     const EnergyRun r = energy_run(8, 4, 0.2, 0.07, 100000);
     report("8 x 4 zones, the default step", r);
     CHECK(r.worst_held <= 1e-3);
@@ -534,7 +534,7 @@ TEST_CASE("the coupled energy of an undamped frictionless packing resting on an 
 }
 
 TEST_CASE("the coupled energy of an undamped frictionless packing on an elastic layer: a larger scene over 1e5 steps",
-          "[scene][failure][slow]") {
+          "[scene][failure][energy][slow]") {
     const EnergyRun r = energy_run(16, 8, 0.4, 0.1, 100000);
     report("16 x 8 zones, the default step", r);
     CHECK(r.worst_held <= 1e-3);
@@ -612,7 +612,7 @@ Settled settle(int n, double h, bool friction, double ratio, std::size_t max_ste
 }  // namespace
 
 TEST_CASE("subcycling the block scene (n = 1, 2, 4 at one DEM step): the same equilibrium, and its cost",
-          "[scene][failure]") {
+          "[scene][failure][subcycling]") {
     const double ratio = 1e-9;
     for (const bool friction : {false, true}) {
         // the DEM step: half the subcycled window of n = 4, over 4 (so 4 h and 2 h stay
