@@ -1,5 +1,6 @@
 # Every examples/<stem>.cpp becomes the executable dfcouple_<stem>
-# (examples/main.cpp -> dfcouple_main, the main job that scripts/run.sh runs).
+# (examples/block_on_layer.cpp -> dfcouple_block_on_layer, the main job that
+# scripts/run.sh runs).
 # The examples read their command lines with CLI11 (Debian: libcli11-dev, header-only).
 find_package(CLI11 CONFIG REQUIRED)
 file(GLOB DFCOUPLE_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: builds the examples in Release (build/release) and runs the
-# main example, dfcouple_main (examples/main.cpp), with this script's
-# arguments. Build output goes to stderr, so stdout is the example's own.
+# block on an elastic layer, dfcouple_block_on_layer (examples/block_on_layer.cpp),
+# with this script's arguments (until the stone column scene is complete). Build output goes to stderr, so stdout is the example's own.
 # The example runs in the caller's working directory (relative paths in the
 # arguments mean what the caller expects).
 set -euo pipefail
@@ -18,7 +18,7 @@ bash "$ROOT/scripts/setup.sh"
     -DDFCOUPLE_BUILD_EXAMPLES=ON \
     -DDFCOUPLE_BUILD_BENCH=OFF \
     -DDFCOUPLE_WERROR=OFF
-  cmake --build "$BUILD" --target dfcouple_main -j2
+  cmake --build "$BUILD" --target dfcouple_block_on_layer -j2
 } >&2
 
-exec "$BUILD/examples/dfcouple_main" "$@"
+exec "$BUILD/examples/dfcouple_block_on_layer" "$@"
