@@ -75,7 +75,7 @@ def main(folder):
 
     worst = 0.0
     for name, ext in SERIES.items():
-        for _, f in lists[name]:
+        for t, f in lists[name]:
             data = read(os.path.join(folder, f), ext)
             if data.GetNumberOfPoints() == 0 or (data.GetNumberOfCells() == 0 and name != "contacts"):
                 fail(f"{f}: {data.GetNumberOfPoints()} points, {data.GetNumberOfCells()} cells")
@@ -98,7 +98,12 @@ def main(folder):
                 fail(f"{f}: the walls use points {sorted(used)}, not every interface node")
             nx, ny, _ = vector_sum(data.GetPointData().GetArray("coupling_force"))
             wx, wy, scale = vector_sum(data.GetCellData().GetArray("load"))
-            if scale == 0:  # no contact yet (the start state): nothing may reach the nodes either
+            if t == 0:  # the start state: no exchange yet, so nothing has reached the nodes (the walls may
+                # already carry the loads of the first force pass)
+                if (nx, ny) != (0.0, 0.0):
+                    fail(f"{f}: before the first exchange the nodal coupling forces sum to ({nx:.17g}, {ny:.17g})")
+                continue
+            if scale == 0:  # no contact yet: nothing may reach the nodes either
                 if (nx, ny) != (0.0, 0.0):
                     fail(f"{f}: no wall load, but the nodal coupling forces sum to ({nx:.17g}, {ny:.17g})")
                 continue

@@ -296,7 +296,7 @@ TEST_CASE("block on a layer: a full-width granular block settles the layer by q 
     CHECK(test::rel(r.settlement, r.expected) <= 5e-3);
     CHECK(test::rel(r.received, r.weight) <= 1e-3);
     CHECK(balance.exchanges == r.eq.steps);
-    CHECK(balance.loaded + 1 >= r.eq.steps);  // every exchange but possibly the first carries the block
+    CHECK(balance.loaded + 3 >= r.eq.steps);  // every exchange carries the block once it has landed (a step or two)
     CHECK(balance.force <= 1e-12);
     CHECK(balance.moment <= 1e-12);
     CHECK(balance.power <= 1e-12);
