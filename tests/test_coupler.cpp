@@ -352,4 +352,30 @@ TEST_CASE("coupler and interface reject bad input with the field and value", "[c
     EdgeWallInterface<> far;
     far.add(0, 7, 0);
     CHECK_THROWS_WITH((Coupler(s.dem, s.fdm, far)), Catch::Contains("node_b") && Catch::Contains("7"));
+    // an edge takes one wall, in either direction
+    EdgeWallInterface<> twice;
+    twice.add(0, 1, 0);
+    CHECK_THROWS_WITH(twice.add(1, 0, 1), Catch::Contains("edge") && Catch::Contains("already paired with wall 0"));
+}
+
+TEST_CASE("an interface element added after the coupler was built is validated and coupled from the next step",
+          "[couple][coupler]") {
+    // the two-node scene; a third node and a second wall are added after the coupler, then paired
+    Scene s(0, 0);
+    Coupler cpl(s.dem, s.fdm, s.iface);
+    const double dt = 0.2 * cpl.stable_step().window;
+    cpl.step(dt);
+    REQUIRE(cpl.interface_nodes().size() == 2);
+    const std::size_t n2 = s.fdm.add_node(s.fdm.node_position(1) + Vec2(0.1, 0), 10, Vec2(1e4, 1e4));
+    const std::size_t w2 = s.dem.add_wall(s.fdm.node_position(1), s.fdm.node_position(n2));
+    s.iface.add(1, n2, w2);
+    cpl.step(dt);  // validated again, the node list grown: no write past the old arrays
+    CHECK(cpl.interface_nodes().size() == 3);
+    CHECK(cpl.interface_nodes().back() == n2);
+    // an element naming a wall the discrete side does not have is refused before either domain moves
+    s.iface.add(n2, 0, 9);
+    const Vec2 disc = s.dem.position(0), node = s.fdm.node_position(0);
+    CHECK_THROWS_WITH(cpl.step(dt), Catch::Contains("wall") && Catch::Contains("9"));
+    CHECK(s.dem.position(0) == disc);
+    CHECK(s.fdm.node_position(0) == node);
 }

@@ -82,15 +82,7 @@ public:
     Coupler(D& discrete, C& continuum, I& interface, CouplerOptions options = {})
         : d_(discrete), c_(continuum), i_(interface), opt_(options) {
         if (opt_.substeps < 1) fail_input("CouplerOptions.substeps", opt_.substeps, "must be >= 1");
-        if constexpr (requires { interface.validate(discrete, continuum); }) interface.validate(discrete, continuum);
-        nodal_.assign(ctraits::node_count(c_), Vec2::Zero());
-        for (const InterfaceElement& e : i_.elements()) {
-            nodes_.push_back(e.node_a);
-            nodes_.push_back(e.node_b);
-        }
-        std::sort(nodes_.begin(), nodes_.end());
-        nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
-        stiffness_.assign(nodal_.size(), 0);
+        refresh();
     }
 
     /// Called at every exchange: after each substep's discrete force pass, when the walls
@@ -105,7 +97,9 @@ public:
     void set_phase_times(CouplerPhaseTimes* t) noexcept { times_ = t; }
 
     /// The coupled stable-step estimate for the current contacts (see stable_step.hpp).
-    [[nodiscard]] CoupledStableStep stable_step() const {
+    /// An interface or a continuum that grew since the last call is validated again first.
+    [[nodiscard]] CoupledStableStep stable_step() {
+        refresh_if_changed();
         for (std::size_t n : nodes_) stiffness_[n] = 0;
         for (const InterfaceElement& e : i_.elements()) {
             real k = dtraits::wall_stiffness(d_, e.wall);
@@ -255,6 +249,30 @@ public:
     [[nodiscard]] std::span<const std::size_t> interface_nodes() const noexcept { return nodes_; }
 
 private:
+    /// Validate the interface against both domains and take its node list.
+    void refresh() {
+        if constexpr (requires { i_.validate(d_, c_); }) i_.validate(d_, c_);
+        nodal_.assign(ctraits::node_count(c_), Vec2::Zero());
+        nodes_.clear();
+        for (const InterfaceElement& e : i_.elements()) {
+            nodes_.push_back(e.node_a);
+            nodes_.push_back(e.node_b);
+        }
+        std::sort(nodes_.begin(), nodes_.end());
+        nodes_.erase(std::unique(nodes_.begin(), nodes_.end()), nodes_.end());
+        stiffness_.assign(nodal_.size(), 0);
+        elements_ = i_.elements().size();
+        walls_ = dtraits::wall_count(d_);
+    }
+    /// The interface or the domains changed since the last refresh (an element added after
+    /// the coupler was built, nodes or walls added): validate again and take the new node
+    /// list. step() calls it through stable_step(), before either domain moves.
+    void refresh_if_changed() {
+        if (i_.elements().size() != elements_ || ctraits::node_count(c_) != nodal_.size() ||
+            dtraits::wall_count(d_) != walls_)
+            refresh();
+    }
+
     static constexpr std::uint32_t state_version = 1;
     static constexpr std::string_view state_section = "Coupler";
     using dtraits = discrete_traits<D>;
@@ -268,6 +286,7 @@ private:
     std::vector<std::size_t> nodes_;
     mutable std::vector<real> stiffness_;
     ExchangeObserver observer_;
+    std::size_t elements_ = 0, walls_ = 0;  ///< the interface's element and the discrete wall count at the last refresh()
     CouplerPhaseTimes* times_ = nullptr;
     real time_ = 0;
     std::size_t steps_ = 0;

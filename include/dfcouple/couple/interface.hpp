@@ -37,8 +37,13 @@ public:
     /// Pair the continuum edge node_a -> node_b with discrete wall `wall`.
     void add(std::size_t node_a, std::size_t node_b, std::size_t wall) {
         if (node_a == node_b) fail_input("interface element node_b", node_b, "must differ from node_a");
-        for (const InterfaceElement& e : elements_)
+        for (std::size_t k = 0; k < elements_.size(); ++k) {
+            const InterfaceElement& e = elements_[k];
             if (e.wall == wall) fail_input("interface element wall", wall, "is already paired with an edge");
+            if (std::minmax(e.node_a, e.node_b) == std::minmax(node_a, node_b))
+                fail_input("interface element edge", fmt::format("({}, {})", node_a, node_b),
+                           fmt::format("is already paired with wall {} (element {}): an edge takes one wall", e.wall, k));
+        }
         elements_.push_back({node_a, node_b, wall});
         nodes_.push_back(node_a);
         nodes_.push_back(node_b);
