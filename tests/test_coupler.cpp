@@ -154,7 +154,7 @@ TEST_CASE("coupled stable-step estimate is conservative and within a factor 2 of
         CHECK(lo >= est);
         CHECK(lo <= 2 * est);
         // the check is on by default: a step above the estimate stops with a message
-        CHECK_THROWS_AS(cpl.step(1.01 * est), instability_error);
+        CHECK_THROWS_AS(cpl.step(1.01 * est), input_error);  // a refused dt, as in the DEM and the FDM
         CHECK_THROWS_WITH(cpl.step(1.01 * est), Catch::Contains("exceeds the stable estimate"));
     }
 }

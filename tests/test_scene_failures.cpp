@@ -282,7 +282,7 @@ TEST_CASE("the coupled stable step against the measured threshold: interface sti
         std::size_t k = 0;
         try {
             for (; k < 100; ++k) s.step(above);
-        } catch (const instability_error& err) {
+        } catch (const input_error& err) {  // a refused dt is an input_error (coupler, DEM and FDM alike)
             msg = err.what();
         }
         INFO(msg);

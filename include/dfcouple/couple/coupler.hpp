@@ -134,7 +134,7 @@ public:
         rec.stable = stable_step();
         lap(&CouplerPhaseTimes::stable_step);
         if (opt_.check_stable_step && dt > rec.stable.window) {
-            throw instability_error(fmt::format(
+            throw input_error(fmt::format(
                 "dfcouple: coupled step dt = {:.6g} s exceeds the stable estimate {:.6g} s (continuum alone {:.6g} s, "
                 "discrete alone {:.6g} s, interface omega^2 {:.6g} 1/s^2, substeps {}); reduce dt or change substeps",
                 dt, rec.stable.window, rec.stable.continuum, rec.stable.discrete, rec.stable.interface_omega2,
