@@ -284,7 +284,7 @@ private:
     CouplerOptions opt_;
     std::vector<Vec2> nodal_;
     std::vector<std::size_t> nodes_;
-    mutable std::vector<real> stiffness_;
+    std::vector<real> stiffness_;  ///< per node: the wall stiffness of the last stable_step()
     ExchangeObserver observer_;
     std::size_t elements_ = 0, walls_ = 0;  ///< the interface's element and the discrete wall count at the last refresh()
     CouplerPhaseTimes* times_ = nullptr;
