@@ -1,127 +1,295 @@
 // The stone column unit cell (scenes/stone_column.hpp, docs/stone-column.md): a granular
 // column (DEM) in soft clay (FDM, Mohr-Coulomb), loaded by a rigid platen to a target
-// settlement. For each column diameter it writes the vertical stress against settlement
-// (the seed's Fig. 3) as CSV into the output folder and prints the stress at S = 5, 10
-// and 15 mm, the run's cost and the interface balances.
+// settlement: the main job of the project (scripts/run.sh runs it and the figures).
+//
+// For each column diameter, into <out>/D<mm>/:
+//   stress_settlement.csv   the history, a row every 0.25 mm: stress (Fig. 3), the
+//                           unbalanced ratios and the kinetic share (quasi-static?), the
+//                           contact count and largest contact force (Fig. 6), overlaps,
+//                           particles escaped past the platen, the pressure cells (Fig. 5)
+//   edge_S<mm>.csv          the column edge's lateral displacement against depth (Fig. 4)
+//   column_stress_S<mm>.csv the vertical stress in the column against depth (Fig. 5)
+//   particles_S<mm>.vtp, contacts_S<mm>.vtp, zones_S<mm>.vtu   snapshots (Figs. 6, 7)
+//   summary.json            wall time, steps, throughput, interface share, stresses
+//   checkpoint.state        with --checkpoint-every; --restart continues from it
+// at S = 0, 5, 10 and 15 mm (the snapshots: those up to the target settlement).
 //
 //   dfcouple_stone_column [--diameter 0.04 0.05 0.06] [--settlement 0.015] [--out out/stone_column] ...
 //   dfcouple_stone_column --help
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/os.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
+#include "dfcouple/dem/output.hpp"
 #include "dfcouple/fdm/geometry.hpp"
+#include "dfcouple/fdm/output.hpp"
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/scenes/stone_column.hpp"
+#include "dfcouple/scenes/stone_column_probes.hpp"
 #include "dfcouple/testing/balance.hpp"
 
 namespace {
 
 using namespace dfcouple;
+namespace fs = std::filesystem;
+using clock_type = std::chrono::steady_clock;
 
 struct Options {
     std::vector<double> diameters{0.040};
     double settlement = 0.015;
     std::string geometry = "axisymmetric";
     std::string out = "out/stone_column";
+    double checkpoint_every = 0;  // m of settlement; 0: none
+    std::string restart;
+    int threads = 0;
+    bool quiet = false;
     scenes::StoneColumnSpec spec;
 };
 
+constexpr double row_every = 0.00025;  // a history row every 0.25 mm
+constexpr double pc_band = 0.020;      // the pressure cells average over 20 mm of depth
+// the pressure cells (the seed names PC1, PC2, PC4 without their depths): 1/8, 1/4 and
+// 1/2 of the column's length below the surface, inside, at the foot of and below the
+// bulging zone
+constexpr double pc_depth[3] = {0.050, 0.100, 0.200};
+constexpr double snapshot_at[4] = {0, 0.005, 0.010, 0.015};
+
+const std::vector<std::string> history_columns{
+    "settlement_mm", "stress_kPa",   "time_s",       "step",        "dem_ratio", "clay_ratio", "kinetic_share",
+    "contacts",      "max_contact_force_N", "mean_overlap", "max_overlap", "above_platen", "top_bulge_mm",
+    "pc1_kPa",       "pc2_kPa",      "pc4_kPa"};
+
+/// The rows of an earlier run's history up to loading step `last` (a restart keeps them).
+std::vector<std::vector<double>> rows_until(const fs::path& csv, double last) {
+    std::vector<std::vector<double>> rows;
+    std::ifstream in(csv);
+    if (!in) return rows;
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+        std::vector<double> r;
+        std::stringstream ss(line);
+        for (std::string cell; std::getline(ss, cell, ',');) r.push_back(std::stod(cell));
+        if (r.size() == history_columns.size() && r[3] <= last) rows.push_back(r);
+    }
+    return rows;
+}
+
+std::string tag(double s) { return fmt::format("S{:02.0f}", s * 1e3); }
+
+template <class G>
+void write_snapshot(const scenes::StoneColumn<G>& cell, const fs::path& dir, double s) {
+    const std::string t = tag(s);
+    dem::write_particles_vtp(cell.scene().dem(), dir / ("particles_" + t + ".vtp"));
+    dem::write_contacts_vtp(cell.scene().dem(), dir / ("contacts_" + t + ".vtp"));
+    fdm::zone_vtu(cell.scene().soil()).write(dir / ("zones_" + t + ".vtu"));
+    io::CsvWriter edge(dir / ("edge_" + t + ".csv"), {"depth_mm", "ur_mm"});
+    for (const scenes::EdgePoint& p : scenes::edge_profile(cell)) edge.row(p.depth * 1e3, p.ur * 1e3);
+    edge.close();
+    io::CsvWriter col(dir / ("column_stress_" + t + ".csv"), {"depth_mm", "stress_kPa"});
+    const double H = cell.spec().height;
+    for (double z = pc_band / 2; z <= H - pc_band / 2 + 1e-12; z += 0.010)
+        col.row(z * 1e3, scenes::column_stress_at(cell, z, pc_band) / 1e3);
+    col.close();
+}
+
 template <class G>
 int run(const Options& opt, double D) {
-    using clock = std::chrono::steady_clock;
     scenes::StoneColumnSpec spec = opt.spec;
     spec.column_diameter = D;
-    const auto t0 = clock::now();
+    const auto t0 = clock_type::now();
     scenes::StoneColumn<G> cell(spec);
-    const scenes::EquilibriumResult settle = cell.install();
-    const auto t1 = clock::now();
+    const fs::path dir = fs::path(opt.out) / fmt::format("D{:.0f}", D * 1e3);
+    fs::create_directories(dir);
+    const fs::path history = dir / "stress_settlement.csv", checkpoint = dir / "checkpoint.state";
+    std::vector<std::vector<double>> kept;
+    if (!opt.restart.empty()) {
+        cell.restore(opt.restart);
+        kept = rows_until(history, static_cast<double>(cell.scene().step_count() - cell.install_steps()));
+        std::fprintf(stderr, "D = %.0f mm: restarted from %s at S = %.3f mm (step %zu), %zu history rows kept\n",
+                     D * 1e3, opt.restart.c_str(), cell.settlement() * 1e3, cell.scene().step_count(), kept.size());
+    } else {
+        const scenes::EquilibriumResult settle = cell.install();
+        std::fprintf(stderr,
+                     "D = %.0f mm: %zu discs (porosity %.3f), %zu zones; installed in %zu steps (ratios DEM %.2e, "
+                     "clay %.2e%s), %.1f s\n",
+                     D * 1e3, cell.scene().dem().body_count(), cell.installed_porosity(),
+                     cell.scene().soil().zone_count(), settle.steps, settle.dem_ratio, settle.fdm_ratio,
+                     settle.converged ? "" : ", NOT converged",
+                     std::chrono::duration<double>(clock_type::now() - t0).count());
+    }
+    const auto t1 = clock_type::now();
     const std::size_t discs = cell.scene().dem().body_count(), zones = cell.scene().soil().zone_count();
-    std::fprintf(stderr,
-                 "D = %.0f mm: %zu discs (porosity %.3f), %zu zones; installed in %zu steps (ratios DEM %.2e, clay "
-                 "%.2e%s), %.1f s\n",
-                 D * 1e3, discs, cell.packing().porosity, zones, settle.steps, settle.dem_ratio, settle.fdm_ratio,
-                 settle.converged ? "" : ", NOT converged", std::chrono::duration<double>(t1 - t0).count());
 
     testing::BalanceMonitor balance;
     cell.scene().coupler().set_exchange_observer(std::ref(balance));
-    const std::filesystem::path dir = std::filesystem::path(opt.out) / fmt::format("D{:.0f}", D * 1e3);
-    std::filesystem::create_directories(dir);
-    io::CsvWriter csv(dir / "stress_settlement.csv", {"settlement_mm", "stress_kPa", "time_s", "step"});
-    csv.row({0.0, cell.column_stress() / 1e3, cell.scene().time(), 0.0});
-    const double report = 0.0005;  // a row every 0.5 mm
-    double next = report;
-    std::vector<double> at{0.005, 0.010, 0.015};
-    std::vector<double> stress_at;
-    std::size_t steps = 0;
+    CouplerPhaseTimes phases;
+    cell.scene().coupler().set_phase_times(&phases);
+
+    io::CsvWriter csv(history, history_columns);
+    for (const auto& r : kept) csv.row(std::span<const double>(r));
+    const auto loading_step = [&] { return cell.scene().step_count() - cell.install_steps(); };
+    const auto row = [&] {
+        const scenes::ColumnProbe p = scenes::probe(cell);
+        std::vector<double> r{p.settlement * 1e3, p.stress / 1e3, cell.scene().time(),
+                              static_cast<double>(loading_step()), p.dem_ratio, p.clay_ratio, p.kinetic_share(),
+                              static_cast<double>(p.contacts), p.max_contact_force, p.mean_overlap, p.max_overlap,
+                              static_cast<double>(p.above_platen), p.top_bulge * 1e3};
+        for (double z : pc_depth) r.push_back(scenes::column_stress_at(cell, z, pc_band) / 1e3);
+        csv.row(std::span<const double>(r));
+        kept.push_back(r);
+        return p;
+    };
+    // row k is written at the first step with S >= k * row_every (a restart resumes the count)
+    auto k = static_cast<long>(std::lround(cell.settlement() / row_every));
+    if (opt.restart.empty()) {
+        row();
+        write_snapshot(cell, dir, 0);
+    }
+    const long every = opt.checkpoint_every > 0 ? std::max(1L, std::lround(opt.checkpoint_every / row_every)) : 0;
+    const std::size_t steps0 = loading_step();
+    double last_print = 0;
     while (cell.settlement() < opt.settlement) {
         cell.advance();
-        ++steps;
-        if (cell.settlement() >= next) {
-            csv.row({cell.settlement() * 1e3, cell.column_stress() / 1e3, cell.scene().time(),
-                     static_cast<double>(steps)});
-            next += report;
-            std::fprintf(stderr, "  S = %5.2f mm  stress %7.2f kPa  ratios %.2e / %.2e  %zu steps\r",
-                         cell.settlement() * 1e3, cell.column_stress() / 1e3,
-                         cell.scene().dem().unbalanced_force_ratio(), cell.scene().soil().unbalanced_force_ratio(),
-                         steps);
-        }
-        while (!at.empty() && cell.settlement() >= at.front()) {
-            stress_at.push_back(cell.column_stress());
-            at.erase(at.begin());
+        if (cell.settlement() < static_cast<double>(k + 1) * row_every) continue;
+        ++k;
+        const scenes::ColumnProbe p = row();
+        for (double s : snapshot_at)
+            if (s > 0 && std::lround(s / row_every) == k) write_snapshot(cell, dir, s);
+        if (every > 0 && k % every == 0) cell.save(checkpoint);
+        const double el = std::chrono::duration<double>(clock_type::now() - t1).count();
+        if (!opt.quiet && (el - last_print >= 1 || cell.settlement() >= opt.settlement)) {
+            last_print = el;
+            const double done = (cell.settlement() * 1e3) / (opt.settlement * 1e3);
+            const double sps = static_cast<double>(loading_step() - steps0) / el;
+            std::fprintf(stderr,
+                         "  S = %5.2f mm  stress %6.1f kPa  ratios %.1e / %.1e  KE share %.1e  %6.0f steps/s  "
+                         "%5.1f s, %5.1f s left\n",
+                         p.settlement * 1e3, p.stress / 1e3, p.dem_ratio, p.clay_ratio, p.kinetic_share(), sps, el,
+                         done > 0 ? el * (1 - done) / done : 0.0);
         }
     }
     csv.close();
-    const auto t2 = clock::now();
-    const double wall = std::chrono::duration<double>(t2 - t1).count();
-    std::fprintf(stderr, "\n");
+    const double wall = std::chrono::duration<double>(clock_type::now() - t1).count();
+    const double install_wall = std::chrono::duration<double>(t1 - t0).count();
+    const std::size_t steps = loading_step() - steps0;
+
+    std::vector<double> stress_at;  // from the rows at 5, 10, 15 mm
+    for (double s : {0.005, 0.010, 0.015})
+        for (const auto& r : kept)
+            if (std::lround(r[0] / (row_every * 1e3)) == std::lround(s / row_every)) {
+                stress_at.push_back(r[1]);
+                break;
+            }
+    const double share = phases.total() > 0 ? phases.interface() / phases.total() : 0;
     fmt::print("D = {:.0f} mm ({}): stress at S = 5, 10, 15 mm:", D * 1e3, G::name);
-    for (double s : stress_at) fmt::print(" {:.1f}", s / 1e3);
-    fmt::print(" kPa; loading {} steps of {:.3g} s in {:.1f} s ({:.3g} particle-steps/s, {:.3g} zone-steps/s); "
-               "balances force {:.1e}, moment {:.1e}, power {:.1e}; {}\n",
-               steps, cell.dt(), wall, static_cast<double>(discs * steps) / wall,
-               static_cast<double>(zones * steps) / wall, balance.force, balance.moment, balance.power,
-               (dir / "stress_settlement.csv").string());
-    return balance.force <= 1e-12 && balance.moment <= 1e-12 ? 0 : 1;
+    for (double s : stress_at) fmt::print(" {:.1f}", s);
+    fmt::print(" kPa; install {:.1f} s, loading {} steps of {:.3g} s in {:.1f} s ({:.3g} particle-steps/s, {:.3g} "
+               "zone-steps/s, interface share {:.3f}); balances force {:.1e}, moment {:.1e}, power {:.1e}; {}\n",
+               install_wall, steps, cell.dt(), wall, static_cast<double>(discs * steps) / wall,
+               static_cast<double>(zones * steps) / wall, share, balance.force, balance.moment, balance.power,
+               dir.string());
+    auto js = fmt::output_file((dir / "summary.json").string());
+    js.print("{{\"diameter_m\":{},\"geometry\":\"{}\",\"discs\":{},\"zones\":{},\"install_steps\":{},"
+             "\"install_wall_s\":{:.3f},\"loading_steps\":{},\"loading_wall_s\":{:.3f},\"dt_s\":{},"
+             "\"particle_steps_per_s\":{:.4g},\"zone_steps_per_s\":{:.4g},\"interface_share\":{:.4f},"
+             "\"balance_force\":{:.3g},\"balance_moment\":{:.3g},\"balance_power\":{:.3g},\"stress_kPa_at_mm\":{{",
+             D, G::name, discs, zones, cell.install_steps(), install_wall, steps, wall, cell.dt(),
+             static_cast<double>(discs * steps) / wall, static_cast<double>(zones * steps) / wall, share,
+             balance.force, balance.moment, balance.power);
+    for (std::size_t i = 0; i < stress_at.size(); ++i) js.print("{}\"{}\":{:.2f}", i ? "," : "", 5 * (i + 1), stress_at[i]);
+    js.print("}},\"spec\":{{");
+    bool first = true;
+    for (const auto& [name, field] : scenes::StoneColumnSpec::real_fields()) {
+        js.print("{}\"{}\":{}", first ? "" : ",", name, spec.*field);
+        first = false;
+    }
+    js.print(",\"seed\":{}}}}}\n", spec.seed);
+    js.close();
+    return balance.force <= 1e-12 && balance.moment <= 1e-12 && balance.power <= 1e-12 ? 0 : 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) try {
     Options opt;
-    CLI::App app{"dfcouple stone column unit cell: a DEM column in FDM clay, loaded by a rigid platen"};
-    app.add_option("--diameter", opt.diameters, "column diameters (m); a list runs each")->capture_default_str();
+    scenes::StoneColumnSpec& s = opt.spec;
+    CLI::App app{"dfcouple stone column unit cell: a DEM column in FDM clay, loaded by a rigid platen "
+                 "(docs/stone-column.md)"};
+    app.add_option("--diameter", opt.diameters, "column diameters D (m); a list runs each")->capture_default_str();
     app.add_option("--settlement", opt.settlement, "target platen settlement (m)")->capture_default_str();
-    app.add_option("--geometry", opt.geometry, "axisymmetric (the unit cell) or plane (a strip)")
+    app.add_option("--geometry", opt.geometry, "axisymmetric (the unit cell) or plane (a plane-strain strip)")
         ->check(CLI::IsMember({"axisymmetric", "plane"}))
         ->capture_default_str();
-    app.add_option("--rate", opt.spec.rate, "platen speed (m/s)")->capture_default_str();
-    app.add_option("--thickness", opt.spec.slice_thickness, "DEM slice thickness t (m)")->capture_default_str();
-    app.add_option("--interface-friction", opt.spec.interface_friction, "particle-clay friction coefficient")
+    app.add_option("--rate", s.rate, "platen speed (m/s)")->capture_default_str();
+    app.add_option("--thickness", s.slice_thickness, "DEM slice thickness t (m)")->capture_default_str();
+    app.add_option("--interface-friction", s.interface_friction, "particle-clay friction coefficient")
         ->capture_default_str();
-    app.add_option("--zone-size", opt.spec.zone_size, "clay zone size (m)")->capture_default_str();
-    app.add_option("--d-min", opt.spec.d_min, "smallest particle diameter (m)")->capture_default_str();
-    app.add_option("--d-max", opt.spec.d_max, "largest particle diameter (m)")->capture_default_str();
-    app.add_option("--seed", opt.spec.seed, "packing seed")->capture_default_str();
-    app.add_option("--grain-density", opt.spec.grain_density,
+    app.add_option("--zone-size", s.zone_size, "clay zone size at the column edge and near the surface (m)")
+        ->capture_default_str();
+    app.add_option("--radial-growth", s.radial_growth, "growth of the clay zone widths outward (1: uniform)")
+        ->capture_default_str();
+    app.add_option("--fine-depth", s.fine_depth, "depth of uniform clay zones below the surface (m)")
+        ->capture_default_str();
+    app.add_option("--vertical-growth", s.vertical_growth, "growth of the clay zone heights below fine-depth")
+        ->capture_default_str();
+    app.add_option("--d-min", s.d_min, "smallest particle diameter (m)")->capture_default_str();
+    app.add_option("--d-max", s.d_max, "largest particle diameter (m)")->capture_default_str();
+    app.add_option("--seed", s.seed, "packing seed")->capture_default_str();
+    app.add_option("--grain-density", s.grain_density,
                    "grain density (kg/m^3); a quasi-static answer does not depend on it")
         ->capture_default_str();
-    app.add_option("--porosity", opt.spec.porosity, "installed column porosity (2D)")->capture_default_str();
-    app.add_option("--out", opt.out, "output folder")->capture_default_str();
+    app.add_option("--porosity", s.porosity, "installed column porosity (2D)")->capture_default_str();
+    app.add_option("--safety", s.safety, "time step as a fraction of the coupled stable window")->capture_default_str();
+    app.add_option("--threads", opt.threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")->capture_default_str();
+    app.add_option("--out", opt.out, "output folder (one subfolder per diameter)")->capture_default_str();
+    app.add_option("--checkpoint-every", opt.checkpoint_every,
+                   "write <out>/D<mm>/checkpoint.state every this much settlement (m, a multiple of 0.25 mm; 0: never)")
+        ->capture_default_str();
+    app.add_option("--restart", opt.restart,
+                   "continue from this checkpoint (one diameter; every model option as in the run that wrote it)");
+    app.add_flag("--quiet", opt.quiet, "no progress lines on stderr");
     CLI11_PARSE(app, argc, argv);
+
     if (!(opt.settlement > 0)) fail_input("--settlement", opt.settlement, "must be > 0");
-    int rc = 0;
-    for (const double D : opt.diameters) {
-        scenes::StoneColumnSpec s = opt.spec;
-        s.column_diameter = D;
-        s.validate();  // every diameter checked before any run starts
+    if (!(opt.checkpoint_every >= 0)) fail_input("--checkpoint-every", opt.checkpoint_every, "must be >= 0");
+    if (opt.threads < 0) fail_input("--threads", opt.threads, "must be >= 0");
+    if (!opt.restart.empty()) {
+        if (opt.diameters.size() != 1)
+            fail_input("--restart", opt.restart, "continues one run: give the one --diameter it was written with");
+        if (!fs::is_regular_file(opt.restart)) fail_input("--restart", opt.restart, "is not a file");
     }
+    for (const double D : opt.diameters) {  // every diameter checked before any run starts
+        scenes::StoneColumnSpec c = opt.spec;
+        c.column_diameter = D;
+        c.validate();
+    }
+    {  // the output folder must be writable before any step
+        std::error_code ec;
+        fs::create_directories(opt.out, ec);
+        const fs::path probe = fs::path(opt.out) / ".write_test";
+        std::ofstream f(probe);
+        if (ec || !f) fail_input("--out", opt.out, "cannot be created or written");
+        f.close();
+        fs::remove(probe, ec);
+    }
+#ifdef _OPENMP
+    if (opt.threads > 0) omp_set_num_threads(opt.threads);
+#endif
+    int rc = 0;
     for (const double D : opt.diameters)
         rc |= opt.geometry == "plane" ? run<fdm::PlaneStrain>(opt, D) : run<fdm::Axisymmetric>(opt, D);
     return rc;

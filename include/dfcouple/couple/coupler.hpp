@@ -185,6 +185,16 @@ public:
         }
     {
         StateWriter w(path);
+        save(w);
+        w.close();
+    }
+    /// The same sections into an open writer (a scene adds its own around them).
+    void save(StateWriter& w) const
+        requires requires(const D& d, const C& c) {
+            d.save(w);
+            c.save(w);
+        }
+    {
         w.begin_section(state_section);
         w.value(state_version);
         w.value(time_);
@@ -195,7 +205,6 @@ public:
         w.end_section();
         d_.save(w);
         c_.save(w);
-        w.close();
     }
     /// Restores what save() wrote: the coupler's time, step count, options and last
     /// exchange, and both domains (each refuses a section of other policy types or
@@ -208,6 +217,16 @@ public:
         }
     {
         StateReader r(path);
+        restore(r, true);
+    }
+    /// The same from an open reader. whole_file: the file must end after the domains
+    /// (checked before anything is changed); otherwise the caller reads on.
+    void restore(StateReader& r, bool whole_file = false)
+        requires requires(D& d, C& c) {
+            d.restore(r);
+            c.restore(r);
+        }
+    {
         r.section(state_section);
         r.expect(state_version, "the format version");
         const real t = r.template value<real>();
@@ -221,19 +240,19 @@ public:
         if (o.substeps < 1 || check > 1 || !std::isfinite(t) || t < 0)
             throw io_error(fmt::format("dfcouple: Coupler::restore '{}': substeps = {}, check_stable_step = {}, "
                                        "time = {} (corrupt file)",
-                                       path.string(), o.substeps, check, t));
+                                       r.path().string(), o.substeps, check, t));
         if constexpr (std::copyable<D> && std::copyable<C>) {
             D d = d_;
             C c = c_;
             d.restore(r);
             c.restore(r);
-            r.end();
+            whole_file ? r.end() : r.end_section();
             d_ = std::move(d);
             c_ = std::move(c);
         } else {
             d_.restore(r);
             c_.restore(r);
-            r.end();
+            whole_file ? r.end() : r.end_section();
         }
         time_ = t;
         steps_ = static_cast<std::size_t>(n);

@@ -139,6 +139,11 @@ public:
         return *parts_->coupler;
     }
     [[nodiscard]] bool coupler_built() const noexcept { return parts_->coupler.has_value(); }
+    /// The coupler once built (state_error before the first step).
+    [[nodiscard]] const coupler_type& built_coupler() const {
+        if (!parts_->coupler) throw state_error("dfcouple: scenes::Scene: the coupler is not built yet (no step taken)");
+        return *parts_->coupler;
+    }
 
     /// The coupled stable-step estimate now.
     [[nodiscard]] CoupledStableStep stable_step() { return coupler().stable_step(); }

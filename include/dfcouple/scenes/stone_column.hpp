@@ -29,11 +29,15 @@
 // It owns the cell's construction, the installation and the loading step; it touches the
 // domains only through their public API and the scene.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
 #include <numbers>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -41,6 +45,7 @@
 #include <fmt/format.h>
 
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/state.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"
@@ -67,7 +72,10 @@ struct StoneColumnSpec {
     real clay_E = 4e6, clay_nu = 0.4, clay_cu = 20e3;
     real clay_unit_weight = 15e3;  ///< gamma (N/m^3); density gamma / g
     real k0 = 0.4 / 0.6;           ///< geostatic K0 (nu / (1 - nu), one-dimensional elastic loading)
-    real zone_size = 0.005;        ///< target zone size (m); zones_r, zones_z follow
+    real zone_size = 0.005;        ///< zone size at the column edge and down to fine_depth (m)
+    real radial_growth = 1.1;      ///< ratio of successive zone widths outward from the column (1: uniform)
+    real fine_depth = 0.2;         ///< depth of uniform zones below the surface (m): the bulging zone and more
+    real vertical_growth = 1.1;    ///< ratio of successive zone heights below fine_depth (1: uniform)
     // the column (seed Table 1, PFC 4 per-entity stiffnesses combined in series)
     real particle_kn = 0.42e7, particle_ks = 0.21e7;  ///< per ball (N/m)
     real wall_kn = 1e7, wall_ks = 1e7;                ///< per wall (N/m)
@@ -97,6 +105,12 @@ struct StoneColumnSpec {
         require_positive("StoneColumnSpec.zone_size", zone_size);
         if (!(zone_size <= 0.5 * (cell_diameter - column_diameter) / 2))
             fail_input("StoneColumnSpec.zone_size", zone_size, "must give at least two zones across the clay");
+        if (!(radial_growth >= 1 && radial_growth <= 2))
+            fail_input("StoneColumnSpec.radial_growth", radial_growth, "must lie in [1, 2]");
+        if (!(vertical_growth >= 1 && vertical_growth <= 2))
+            fail_input("StoneColumnSpec.vertical_growth", vertical_growth, "must lie in [1, 2]");
+        if (!(fine_depth >= 0 && fine_depth <= height))
+            fail_input("StoneColumnSpec.fine_depth", fine_depth, fmt::format("must lie in [0, height = {}]", height));
         require_positive("StoneColumnSpec.d_min", d_min);
         if (!(d_max >= d_min)) fail_input("StoneColumnSpec.d_max", d_max, fmt::format("must be >= d_min = {}", d_min));
         if (!(d_max < column_diameter / 4))
@@ -111,9 +125,46 @@ struct StoneColumnSpec {
         require_positive("StoneColumnSpec.rate", rate);
         if (!(safety > 0 && safety <= 1)) fail_input("StoneColumnSpec.safety", safety, "must lie in (0, 1]");
     }
+    /// Every real field with its name (restart checks, reports).
+    [[nodiscard]] static constexpr auto real_fields() {
+        using F = real StoneColumnSpec::*;
+        return std::to_array<std::pair<std::string_view, F>>({
+            {"column_diameter", &StoneColumnSpec::column_diameter},
+            {"cell_diameter", &StoneColumnSpec::cell_diameter},
+            {"height", &StoneColumnSpec::height},
+            {"clay_E", &StoneColumnSpec::clay_E},
+            {"clay_nu", &StoneColumnSpec::clay_nu},
+            {"clay_cu", &StoneColumnSpec::clay_cu},
+            {"clay_unit_weight", &StoneColumnSpec::clay_unit_weight},
+            {"k0", &StoneColumnSpec::k0},
+            {"zone_size", &StoneColumnSpec::zone_size},
+            {"radial_growth", &StoneColumnSpec::radial_growth},
+            {"fine_depth", &StoneColumnSpec::fine_depth},
+            {"vertical_growth", &StoneColumnSpec::vertical_growth},
+            {"particle_kn", &StoneColumnSpec::particle_kn},
+            {"particle_ks", &StoneColumnSpec::particle_ks},
+            {"wall_kn", &StoneColumnSpec::wall_kn},
+            {"wall_ks", &StoneColumnSpec::wall_ks},
+            {"friction", &StoneColumnSpec::friction},
+            {"interface_friction", &StoneColumnSpec::interface_friction},
+            {"d_min", &StoneColumnSpec::d_min},
+            {"d_max", &StoneColumnSpec::d_max},
+            {"grain_density", &StoneColumnSpec::grain_density},
+            {"porosity", &StoneColumnSpec::porosity},
+            {"slice_thickness", &StoneColumnSpec::slice_thickness},
+            {"gravity", &StoneColumnSpec::gravity},
+            {"rate", &StoneColumnSpec::rate},
+            {"safety", &StoneColumnSpec::safety},
+        });
+    }
     [[nodiscard]] real radius() const noexcept { return column_diameter / 2; }
     [[nodiscard]] real outer_radius() const noexcept { return cell_diameter / 2; }
 };
+
+// a field added to the spec must be listed in real_fields(), or a restart would not check it
+static_assert(sizeof(StoneColumnSpec) ==
+                  StoneColumnSpec::real_fields().size() * sizeof(real) + sizeof(std::uint64_t),
+              "StoneColumnSpec: every real field must appear in real_fields()");
 
 /// The cell in geometry G (fdm::Axisymmetric, the unit cell; fdm::PlaneStrain, a strip).
 template <class G>
@@ -163,6 +214,8 @@ public:
         platen_y_ = column_top();
         set_platen(platen_y_, 0);
         platen_y0_ = platen_y_;
+        install_steps_ = scene_.step_count();
+        installed_porosity_ = packing_.porosity;
         return r;
     }
 
@@ -199,6 +252,63 @@ public:
         return top;
     }
 
+    /// The platen's height now (m).
+    [[nodiscard]] real platen_level() const noexcept { return platen_y_; }
+    /// The clay nodes of the column edge (the coupled group "left"), in chain order.
+    [[nodiscard]] const std::vector<std::size_t>& edge_nodes() const { return scene_.couplings().front().nodes; }
+
+    /// Coupled steps the installation took.
+    [[nodiscard]] std::size_t install_steps() const noexcept { return install_steps_; }
+    /// The packing's porosity before settling.
+    [[nodiscard]] real installed_porosity() const noexcept { return installed_porosity_; }
+
+    /// Writes the cell (its spec, the platen, the geometry) and the coupled scene's
+    /// state (the coupler and both domains) to one state file: a restart continues
+    /// bit-identically with the same thread count.
+    void save(const std::filesystem::path& path) const {
+        StateWriter w(path);
+        w.begin_section(state_section);
+        w.value(state_version);
+        w.text(G::name);
+        w.value(spec_);
+        w.value(platen_y_);
+        w.value(platen_y0_);
+        w.value(dt_);
+        w.value(static_cast<std::uint64_t>(install_steps_));
+        w.value(installed_porosity_);
+        w.end_section();
+        scene_.built_coupler().save(w);
+        w.close();
+    }
+    /// Restores what save() wrote into a cell built from the same spec: input_error
+    /// naming the first spec field that differs (a file of another cell), io_error for a
+    /// file of another geometry or a corrupt one. Nothing changes when it throws.
+    void restore(const std::filesystem::path& path) {
+        StateReader r(path);
+        r.section(state_section);
+        r.expect(state_version, "the format version");
+        const std::string geometry = r.text();
+        if (geometry != G::name)
+            throw io_error(fmt::format("dfcouple: StoneColumn::restore '{}': the file holds an '{}' cell, this one is '{}'",
+                                       path.string(), geometry, G::name));
+        const auto spec = r.template value<StoneColumnSpec>();
+        require_same_spec(spec, path);
+        const real y = r.template value<real>(), y0 = r.template value<real>(), dt = r.template value<real>();
+        const auto installed = r.template value<std::uint64_t>();
+        const real porosity = r.template value<real>();
+        r.end_section();
+        if (!(std::isfinite(y) && std::isfinite(y0) && std::isfinite(dt) && dt >= 0))
+            throw io_error(fmt::format("dfcouple: StoneColumn::restore '{}': platen {} m, start {} m, step {} s "
+                                       "(corrupt file)",
+                                       path.string(), y, y0, dt));
+        scene_.coupler().restore(r, true);
+        platen_y_ = y;
+        platen_y0_ = y0;
+        dt_ = dt;
+        install_steps_ = static_cast<std::size_t>(installed);
+        installed_porosity_ = porosity;
+    }
+
     [[nodiscard]] SceneType& scene() noexcept { return scene_; }
     [[nodiscard]] const SceneType& scene() const noexcept { return scene_; }
     [[nodiscard]] const StoneColumnSpec& spec() const noexcept { return spec_; }
@@ -213,15 +323,33 @@ public:
     }
 
 private:
+    static constexpr std::string_view state_section = "StoneColumn";
+    static constexpr std::uint32_t state_version = 1;
+
+    /// Every field of the file's spec must equal this cell's (bitwise for the reals).
+    void require_same_spec(const StoneColumnSpec& f, const std::filesystem::path& path) const {
+        const auto differ = [&](std::string_view name, real in_file, real here) {
+            if (std::memcmp(&in_file, &here, sizeof(real)) != 0)
+                fail_input(fmt::format("StoneColumnSpec.{}", name), here,
+                           fmt::format("differs from the restart file '{}', written with {}", path.string(), in_file));
+        };
+        for (const auto& [name, field] : StoneColumnSpec::real_fields()) differ(name, f.*field, spec_.*field);
+        if (f.seed != spec_.seed)
+            fail_input("StoneColumnSpec.seed", spec_.seed,
+                       fmt::format("differs from the restart file '{}', written with {}", path.string(), f.seed));
+    }
+
     static SceneType make_scene(const StoneColumnSpec& s) {
         const real a = s.radius(), b = s.outer_radius(), H = s.height;
-        const auto nr = static_cast<std::size_t>(std::max<long>(2, std::lround((b - a) / s.zone_size)));
-        const auto nz = static_cast<std::size_t>(std::max<long>(2, std::lround(H / s.zone_size)));
-        std::vector<real> xs, ys;
-        for (std::size_t i = 0; i <= nr; ++i) xs.push_back(a + (b - a) * static_cast<real>(i) / static_cast<real>(nr));
-        for (std::size_t j = 0; j <= nz; ++j) ys.push_back(-H + H * static_cast<real>(j) / static_cast<real>(nz));
-        xs.back() = b;
-        ys.back() = 0;
+        // radially: zone_size at the column edge, growing outward; vertically: zone_size
+        // down to fine_depth, growing below (the clay far from the bulge needs no more)
+        const std::vector<real> xs = graded(a, b, s.zone_size, s.radial_growth);
+        std::vector<real> ys = graded(-s.fine_depth, -H, s.zone_size, s.vertical_growth);
+        std::reverse(ys.begin(), ys.end());
+        if (s.fine_depth > 0) {
+            const std::vector<real> top = graded(-s.fine_depth, 0, s.zone_size, 1);
+            ys.insert(ys.end(), top.begin() + 1, top.end());
+        }
         const real rho = s.clay_unit_weight / (s.gravity > 0 ? s.gravity : 9.81);
         Clay clay(fdm::rectangle_grid(xs, ys),
                   {.E = s.clay_E, .nu = s.clay_nu, .cohesion = s.clay_cu, .friction = 0, .dilation = 0}, rho);
@@ -240,6 +368,26 @@ private:
                          SceneOptions{.coupler = {}, .safety = s.safety});
     }
 
+    /// Coordinates from `from` to `to`: the first width about h, each next `growth` times
+    /// the last, scaled so that they end exactly at `to` (at least two intervals).
+    static std::vector<real> graded(real from, real to, real h, real growth) {
+        const real L = std::abs(to - from);
+        if (L == 0) return {from};
+        const real n_real = growth == 1 ? L / h : std::log1p(L * (growth - 1) / h) / std::log(growth);
+        const auto n = static_cast<int>(std::max<long>(2, std::lround(n_real)));
+        std::vector<real> w(static_cast<std::size_t>(n));
+        real sum = 0;
+        for (int i = 0; i < n; ++i) sum += (w[static_cast<std::size_t>(i)] = std::pow(growth, i));
+        std::vector<real> x{from};
+        real acc = 0;
+        for (int i = 0; i < n; ++i) {
+            acc += w[static_cast<std::size_t>(i)];
+            x.push_back(from + (to - from) * acc / sum);
+        }
+        x.back() = to;
+        return x;
+    }
+
     void set_platen(real y, real v) {
         const real a = spec_.radius();
         scene_.dem().set_wall(platen_, {Vec2(0, y), Vec2(a, y), Vec2(0, -v), Vec2(0, -v)});
@@ -248,8 +396,8 @@ private:
     StoneColumnSpec spec_;
     SceneType scene_;
     dem::Packing packing_;
-    std::size_t axis_ = 0, base_ = 0, platen_ = 0;
-    real platen_y_ = 0, platen_y0_ = 0, dt_ = 0;
+    std::size_t axis_ = 0, base_ = 0, platen_ = 0, install_steps_ = 0;
+    real platen_y_ = 0, platen_y0_ = 0, dt_ = 0, installed_porosity_ = 0;
 };
 
 }  // namespace dfcouple::scenes
