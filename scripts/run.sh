@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# The main job: builds the examples in Release (build/release) and runs the
-# block on an elastic layer, dfcouple_block_on_layer (examples/block_on_layer.cpp),
-# with this script's arguments (until the stone column scene is complete). Build output goes to stderr, so stdout is the example's own.
-# The example runs in the caller's working directory (relative paths in the
-# arguments mean what the caller expects).
+# The main job: the stone column unit cell (examples/stone_column.cpp,
+# docs/stone-column.md). Builds the examples in Release (build/release), runs
+# dfcouple_stone_column with this script's arguments (none: D = 40 mm to
+# S = 15 mm at the default resolution, into out/stone_column), then draws the
+# figures from its output (scripts/plot_stone_column.py, Debian's
+# python3-matplotlib and python3-vtk9). `bash scripts/run.sh --help` lists the
+# options; `bash scripts/run.sh --diameter 0.04 0.05 0.06` runs all three.
+# Build output goes to stderr, so stdout is the job's own. The job runs in the
+# caller's working directory (relative paths mean what the caller expects).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,7 +22,22 @@ bash "$ROOT/scripts/setup.sh"
     -DDFCOUPLE_BUILD_EXAMPLES=ON \
     -DDFCOUPLE_BUILD_BENCH=OFF \
     -DDFCOUPLE_WERROR=OFF
-  cmake --build "$BUILD" --target dfcouple_block_on_layer -j2
+  cmake --build "$BUILD" --target dfcouple_stone_column -j2
 } >&2
 
-exec "$BUILD/examples/dfcouple_block_on_layer" "$@"
+out="out/stone_column"
+prev=""
+for a in "$@"; do
+  case "$a" in
+    -h|--help) exec "$BUILD/examples/dfcouple_stone_column" --help ;;
+    --out=*) out="${a#--out=}" ;;
+  esac
+  if [[ "$prev" == "--out" ]]; then out="$a"; fi
+  prev="$a"
+done
+
+export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
+start=$SECONDS
+"$BUILD/examples/dfcouple_stone_column" "$@"
+echo "simulation wall time: $((SECONDS - start)) s (summary.json in each $out/D*/)"
+/usr/bin/python3 "$ROOT/scripts/plot_stone_column.py" "$out"

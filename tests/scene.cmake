@@ -37,3 +37,7 @@ dfcouple_add_catch(NAME scene.failure_tunnelling FILTER "[scene][failure][tunnel
 dfcouple_add_catch(NAME scene.failure_energy FILTER "[scene][failure][energy]~[slow]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_subcycling FILTER "[scene][failure][subcycling]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABELS scene slow)
+
+# The stone column cell, coarse (tests/test_stone_column.cpp, tags [scene][stone_column]):
+# balances at every exchange, bit-identical restart, refused restart files and specs.
+dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]" LABELS scene)

@@ -362,6 +362,10 @@ private:
         o.thickness = s.slice_thickness;
         o.gravity = Vec2(0, -s.gravity);
         o.energy_accounts = false;
+        // the scene's step is s.safety x the coupled window, taken before the step's force
+        // pass; the DEM's own check guards the critical step itself, so that a contact
+        // formed in that pass does not refuse a step that is still stable
+        o.safety = 1;
         Grains grains(pc.particle, o);
         grains.set_wall_contact_params(pc.wall);
         return SceneType(std::move(clay), std::move(grains), Slice{s.slice_thickness}, ShapeFunctionSplit{},

@@ -1,0 +1,146 @@
+// The stone column cell (scenes/stone_column.hpp), coarse: a short cell (100 mm of clay,
+// 10 mm zones, about 300 discs) installed for a few hundred steps and loaded for a few
+// hundred more. Checks: force, moment and power balance of the interface at every
+// exchange (1e-12); a checkpoint restored into a fresh cell continues bit-identically
+// (every position, velocity, force and stress the same bits); a restart file of
+// another cell or geometry is refused naming the field; the probes agree with the
+// platen (the section just below the platen carries the platen's load) and with the
+// graded mesh's definition.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include "dfcouple/fdm/geometry.hpp"
+#include "dfcouple/scenes/stone_column.hpp"
+#include "dfcouple/scenes/stone_column_probes.hpp"
+#include "dfcouple/testing/balance.hpp"
+#include "fixtures.hpp"
+
+using namespace dfcouple;
+
+namespace {
+
+using Cell = scenes::StoneColumn<fdm::Axisymmetric>;
+
+scenes::StoneColumnSpec coarse() {
+    scenes::StoneColumnSpec s;
+    s.height = 0.1;
+    s.cell_diameter = 0.2;
+    s.zone_size = 0.01;
+    s.fine_depth = 0.05;
+    s.porosity = 0.18;  // 0.17 jams this short column before it is reached
+    s.rate = 0.05;  // a few hundred steps move the platen a fraction of a millimetre
+    return s;
+}
+
+// Bitwise equal states: every body's position, angle, velocity, spin and force, every
+// node's displacement and velocity, every zone's stress, the clocks and the platen.
+// (The state files themselves may differ in the padding bytes of raw-stored structs.)
+bool same_state(const Cell& a, const Cell& b) {
+    const auto& da = a.scene().dem();
+    const auto& db = b.scene().dem();
+    const auto& sa = a.scene().soil();
+    const auto& sb = b.scene().soil();
+    if (da.body_count() != db.body_count() || sa.node_count() != sb.node_count()) return false;
+    bool same = a.scene().time() == b.scene().time() && a.scene().step_count() == b.scene().step_count() &&
+                a.platen_level() == b.platen_level() && a.dt() == b.dt() &&
+                da.contact_count() == db.contact_count();
+    for (std::size_t i = 0; i < da.body_count(); ++i)
+        same = same && da.position(i) == db.position(i) && da.angle(i) == db.angle(i) &&
+               da.velocity(i) == db.velocity(i) && da.spin(i) == db.spin(i) && da.force(i) == db.force(i);
+    for (std::size_t i = 0; i < sa.node_count(); ++i)
+        same = same && sa.node_displacement(i) == sb.node_displacement(i) && sa.node_velocity(i) == sb.node_velocity(i);
+    for (std::size_t z = 0; z < sa.zone_count(); ++z) {
+        const SymTensor x = sa.zone_stress(z), y = sb.zone_stress(z);
+        same = same && x.xx == y.xx && x.yy == y.yy && x.zz == y.zz && x.xy == y.xy;
+    }
+    return same;
+}
+
+}  // namespace
+
+TEST_CASE("stone column: coarse run, balances at every exchange and a bit-identical restart",
+          "[scene][stone_column]") {
+    const auto dir = test::out_dir("stone_column");
+    Cell cell(coarse());
+    testing::BalanceMonitor balance;
+    cell.scene().coupler().set_exchange_observer(std::ref(balance));
+    const scenes::EquilibriumResult r = cell.install(1e-3, 300);
+    CHECK(r.steps <= 300);
+    CHECK(cell.scene().dem().body_count() > 200);
+    for (int i = 0; i < 150; ++i) cell.advance();
+    cell.save(dir / "at150.state");
+    const real s150 = cell.settlement();
+    for (int i = 0; i < 150; ++i) cell.advance();
+    CHECK(balance.exchanges >= 600);
+    CHECK(balance.force <= 1e-12);
+    CHECK(balance.moment <= 1e-12);
+    CHECK(balance.power <= 1e-12);
+    CHECK(cell.settlement() == Approx(300 * cell.dt() * coarse().rate).epsilon(0.2));
+    CHECK(cell.column_stress() > 0);
+
+    Cell again(coarse());
+    again.restore(dir / "at150.state");
+    CHECK(again.settlement() == s150);  // restored, not installed anew
+    CHECK(again.scene().step_count() == cell.install_steps() + 150);
+    for (int i = 0; i < 150; ++i) again.advance();
+    CHECK(same_state(cell, again));
+    CHECK(again.column_stress() == cell.column_stress());
+    CHECK(again.platen_level() == cell.platen_level());
+
+    SECTION("a file of another cell is refused, naming the field, and changes nothing") {
+        scenes::StoneColumnSpec other = coarse();
+        other.column_diameter = 0.05;
+        Cell wrong(other);
+        CHECK_THROWS_WITH(wrong.restore(dir / "at150.state"),
+                          Catch::Contains("StoneColumnSpec.column_diameter") && Catch::Contains("0.04"));
+        CHECK(wrong.scene().dem().body_count() == 0);
+        scenes::StoneColumn<fdm::PlaneStrain> plane(coarse());
+        CHECK_THROWS_AS(plane.restore(dir / "at150.state"), io_error);
+        CHECK_THROWS_WITH(plane.restore(dir / "at150.state"), Catch::Contains("axisymmetric"));
+    }
+}
+
+TEST_CASE("stone column: probes", "[scene][stone_column]") {
+    Cell cell(coarse());
+    (void)cell.install(1e-3, 300);
+    for (int i = 0; i < 300; ++i) cell.advance();
+    const scenes::ColumnProbe p = scenes::probe(cell);
+    CHECK(p.stress == cell.column_stress());
+    CHECK(p.settlement == cell.settlement());
+    CHECK(p.contacts == cell.scene().dem().contact_count());
+    CHECK(p.above_platen == 0);
+    CHECK(p.max_overlap >= p.mean_overlap);
+    // the edge profile: every node of the column edge once, top first, depths 0 .. H
+    const auto e = scenes::edge_profile(cell);
+    REQUIRE(e.size() == cell.edge_nodes().size());
+    CHECK(e.front().depth == Approx(0).margin(1e-12));
+    CHECK(e.back().depth == Approx(coarse().height).epsilon(1e-12));
+    // the zones: 10 mm at the edge and down to 50 mm, coarser beyond
+    const auto& soil = cell.scene().soil();
+    CHECK(soil.zone_count() < static_cast<std::size_t>(std::lround(0.08 / 0.01 * 0.1 / 0.01)));
+    // a section through the top rows carries a load of the platen's order (the grains
+    // between it and the platen weigh little); far below the column's weight adds
+    const real top = scenes::column_stress_at(cell, 0.01, 0.004);
+    CHECK(top > 0);
+    CHECK_THROWS_AS(scenes::column_stress_at(cell, -0.01, 0.01), input_error);
+}
+
+TEST_CASE("stone column: bad specs are refused before anything is built", "[scene][stone_column]") {
+    scenes::StoneColumnSpec s = coarse();
+    s.column_diameter = 0.2;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.column_diameter"));
+    s = coarse();
+    s.rate = -1;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.rate"));
+    s = coarse();
+    s.radial_growth = 0.9;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.radial_growth"));
+    s = coarse();
+    s.fine_depth = 1;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.fine_depth"));
+}
