@@ -27,3 +27,25 @@ if(DFCOUPLE_BUILD_TESTS)
     endif()
   endforeach()
 endif()
+
+# The main job refuses bad input before any step, naming the option or field.
+if(DFCOUPLE_BUILD_TESTS AND TARGET dfcouple_stone_column)
+  set(_sc_bad
+      "diameter|--diameter,0.3|StoneColumnSpec.column_diameter = 0.3: must be below the cell diameter"
+      "rate|--rate,-1|StoneColumnSpec.rate = -1"
+      "geometry|--geometry,cube|--geometry: cube not in"
+      "out|--out,/proc/dfcouple|--out = /proc/dfcouple: cannot be created"
+      "restart|--restart,/nonexistent/x.state|--restart = /nonexistent/x.state: is not a file"
+      "restart_two|--diameter,0.04,0.05,--restart,x|--restart = x: continues one run")
+  foreach(entry IN LISTS _sc_bad)
+    string(REPLACE "|" ";" entry "${entry}")
+    list(GET entry 0 name)
+    list(GET entry 1 args)
+    list(GET entry 2 expect)
+    string(REPLACE "," ";" args "${args}")
+    add_test(NAME example.stone_column_refuses_${name} COMMAND dfcouple_stone_column ${args}
+             WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+    set_tests_properties(example.stone_column_refuses_${name} PROPERTIES LABELS scene
+                         PASS_REGULAR_EXPRESSION "${expect}")
+  endforeach()
+endif()
