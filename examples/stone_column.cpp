@@ -16,6 +16,7 @@
 //
 //   dfcouple_stone_column [--diameter 0.04 0.05 0.06] [--settlement 0.015] [--out out/stone_column] ...
 //   dfcouple_stone_column --help
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -101,7 +102,9 @@ void write_snapshot(const scenes::StoneColumn<G>& cell, const fs::path& dir, dou
     edge.close();
     io::CsvWriter col(dir / ("column_stress_" + t + ".csv"), {"depth_mm", "stress_kPa"});
     const double H = cell.spec().height;
-    for (double z = pc_band / 2; z <= H - pc_band / 2 + 1e-12; z += 0.010)
+    // bands from just below the platen (sections above it cross no contact) to the base
+    const double top = std::max(0.0, -cell.platen_level());
+    for (double z = top + pc_band / 2; z <= H - pc_band / 2 + 1e-12; z += 0.010)
         col.row(z * 1e3, scenes::column_stress_at(cell, z, pc_band) / 1e3);
     col.close();
 }

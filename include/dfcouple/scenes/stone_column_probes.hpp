@@ -12,7 +12,8 @@
 //   axisymmetric: sigma(s) = sum 2 pi x_c (-F_y) / t / (pi a^2),
 //   plane strain: sigma(s) = sum (-F_y) / t / a.
 // The column's radius is the installed one (a): the bulge changes the area by 2 u_r / a,
-// a few per cent at most. A band average samples `sections` sections evenly over the band.
+// a few per cent at most. A band average samples `sections` sections evenly over the band;
+// a band that reaches above the platen counts sections there as carrying nothing.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
