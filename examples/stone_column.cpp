@@ -127,7 +127,7 @@ int run(const Options& opt, double D) {
     } else {
         const scenes::EquilibriumResult settle = cell.install();
         std::fprintf(stderr,
-                     "D = %.0f mm: %zu discs (porosity %.3f), %zu zones; installed in %zu steps (ratios DEM %.2e, "
+                     "D = %.0f mm: %zu grains (porosity %.3f), %zu zones; installed in %zu steps (ratios DEM %.2e, "
                      "clay %.2e%s), %.1f s\n",
                      D * 1e3, cell.scene().dem().body_count(), cell.installed_porosity(),
                      cell.scene().soil().zone_count(), settle.steps, settle.dem_ratio, settle.fdm_ratio,
@@ -220,7 +220,7 @@ int run(const Options& opt, double D) {
         js.print("{}\"{}\":{}", first ? "" : ",", name, spec.*field);
         first = false;
     }
-    js.print(",\"seed\":{}}}}}\n", spec.seed);
+    js.print(",\"seed\":{},\"pebbles_per_grain\":{}}}}}\n", spec.seed, spec.pebbles_per_grain);
     js.close();
     return balance.force <= 1e-12 && balance.moment <= 1e-12 && balance.power <= 1e-12 ? 0 : 1;
 }
@@ -254,6 +254,9 @@ int main(int argc, char** argv) try {
     app.add_option("--seed", s.seed, "packing seed")->capture_default_str();
     app.add_option("--grain-density", s.grain_density,
                    "grain density (kg/m^3); a quasi-static answer does not depend on it")
+        ->capture_default_str();
+    app.add_option("--pebbles-per-grain", s.pebbles_per_grain,
+                   "grains: 1 discs, 2 rigid pairs of touching discs, 3 pairs and triples (angular clumps)")
         ->capture_default_str();
     app.add_option("--porosity", s.porosity, "installed column porosity (2D)")->capture_default_str();
     app.add_option("--safety", s.safety, "time step as a fraction of the coupled stable window")->capture_default_str();

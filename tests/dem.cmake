@@ -16,3 +16,5 @@ dfcouple_add_catch(NAME dem.hexagonal_moduli FILTER "[dem][hexagonal]~[slow]" LA
 dfcouple_add_catch(NAME dem.hexagonal_moduli_range FILTER "[dem][hexagonal][slow]" LABELS dem slow)
 dfcouple_add_catch(NAME dem.dense_energy FILTER "[dem][dense]~[slow]" LABELS dem)
 dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" LABELS dem slow)
+# tests/test_dem_grouping.cpp: touching discs grouped into clumps (dem/grouping.hpp).
+dfcouple_add_catch(NAME dem.grouping FILTER "[dem][grouping]" LABELS dem)

@@ -50,7 +50,9 @@
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"
 #include "dfcouple/dem/damping.hpp"
+#include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/grouping.hpp"
 #include "dfcouple/dem/packing.hpp"
 #include "dfcouple/dem/stiffness.hpp"
 #include "dfcouple/fdm/boundary.hpp"
@@ -90,6 +92,9 @@ struct StoneColumnSpec {
     real rate = 0.02;            ///< platen speed (m/s)
     real safety = 0.5;           ///< dt = safety x the coupled stable window
     std::uint64_t seed = 1;
+    /// Grains: 1, discs; 2, touching pairs of the packing's discs become rigid clumps;
+    /// 3, pairs and triples (dem/grouping.hpp). The pebbles keep the discs' sizes.
+    int pebbles_per_grain = 1;
 
     void validate() const {
         require_positive("StoneColumnSpec.column_diameter", column_diameter);
@@ -124,6 +129,8 @@ struct StoneColumnSpec {
         require_non_negative("StoneColumnSpec.gravity", gravity);
         require_positive("StoneColumnSpec.rate", rate);
         if (!(safety > 0 && safety <= 1)) fail_input("StoneColumnSpec.safety", safety, "must lie in (0, 1]");
+        if (pebbles_per_grain < 1 || pebbles_per_grain > 3)
+            fail_input("StoneColumnSpec.pebbles_per_grain", pebbles_per_grain, "must be 1 (discs), 2 or 3 (clumps)");
     }
     /// Every real field with its name (restart checks, reports).
     [[nodiscard]] static constexpr auto real_fields() {
@@ -163,7 +170,7 @@ struct StoneColumnSpec {
 
 // a field added to the spec must be listed in real_fields(), or a restart would not check it
 static_assert(sizeof(StoneColumnSpec) ==
-                  StoneColumnSpec::real_fields().size() * sizeof(real) + sizeof(std::uint64_t),
+                  StoneColumnSpec::real_fields().size() * sizeof(real) + 2 * sizeof(std::uint64_t),
               "StoneColumnSpec: every real field must appear in real_fields()");
 
 /// The cell in geometry G (fdm::Axisymmetric, the unit cell; fdm::PlaneStrain, a strip).
@@ -207,8 +214,16 @@ public:
         packing_ = dem::pack_by_expansion(ps, spec_.porosity);
         Grains& d = scene_.dem();
         d.reserve(packing_.centres.size());
-        for (std::size_t k = 0; k < packing_.centres.size(); ++k)
-            d.add_disc(packing_.centres[k], packing_.radii[k], spec_.grain_density);
+        for (const auto& g : dem::group_touching_discs(packing_.centres, packing_.radii, spec_.pebbles_per_grain)) {
+            if (g.size() == 1) {
+                d.add_disc(packing_.centres[g[0]], packing_.radii[g[0]], spec_.grain_density);
+                continue;
+            }
+            // a clump in place: the template in the world frame, its centroid where it is
+            dem::ClumpTemplate shape;
+            for (std::size_t k : g) shape.pebbles.push_back({packing_.centres[k], packing_.radii[k]});
+            d.add_clump(shape, dem::union_properties(shape.pebbles).centroid, 0, spec_.grain_density);
+        }
         d.compute_forces();  // the packing's contacts into the stiffness sums before the first step is chosen
         const EquilibriumResult r = scene_.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50});
         platen_y_ = column_top();
@@ -337,6 +352,10 @@ private:
         if (f.seed != spec_.seed)
             fail_input("StoneColumnSpec.seed", spec_.seed,
                        fmt::format("differs from the restart file '{}', written with {}", path.string(), f.seed));
+        if (f.pebbles_per_grain != spec_.pebbles_per_grain)
+            fail_input("StoneColumnSpec.pebbles_per_grain", spec_.pebbles_per_grain,
+                       fmt::format("differs from the restart file '{}', written with {}", path.string(),
+                                   f.pebbles_per_grain));
     }
 
     static SceneType make_scene(const StoneColumnSpec& s) {

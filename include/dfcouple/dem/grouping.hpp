@@ -1,0 +1,100 @@
+#pragma once
+// Grouping the discs of a packing into clumps (PFC's "clumps from balls"): touching
+// discs become one rigid body of 2 or 3 pebbles in place, so that an installed packing
+// of discs turns into a packing of angular grains at the same porosity and with no
+// new overlap. It owns the choice of groups only; the caller adds the bodies.
+//
+// Two discs touch when their gap is at most `touch` x the smaller radius. Discs are
+// taken in index order (so the groups are deterministic for a given packing); each
+// free disc takes its nearest free touching neighbour; with max_pebbles = 3 every
+// second such pair takes a third free disc touching either of the two (the nearest),
+// so the grains are a mix of pairs and triples. A disc with no free touching
+// neighbour stays a single disc.
+#include <algorithm>
+#include <cstddef>
+#include <numeric>
+#include <span>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "dfcouple/core/error.hpp"
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple::dem {
+
+/// Groups of disc indices: one group a body (a single disc or a clump's pebbles).
+[[nodiscard]] inline std::vector<std::vector<std::size_t>> group_touching_discs(std::span<const Vec2> centres,
+                                                                                 std::span<const real> radii,
+                                                                                 int max_pebbles, real touch = 0.05) {
+    if (centres.size() != radii.size())
+        fail_input("group_touching_discs radii", radii.size(), fmt::format("must match the {} centres", centres.size()));
+    if (max_pebbles < 1 || max_pebbles > 3) fail_input("group_touching_discs max_pebbles", max_pebbles, "must be 1, 2 or 3");
+    require_non_negative("group_touching_discs touch", touch);
+    const std::size_t n = centres.size();
+    std::vector<std::vector<std::size_t>> groups;
+    if (max_pebbles == 1) {
+        for (std::size_t i = 0; i < n; ++i) groups.push_back({i});
+        return groups;
+    }
+    // touching pairs through a sweep along x (the discs' radii bound the search window)
+    const real rmax = n ? *std::max_element(radii.begin(), radii.end()) : 0;
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return centres[a].x() < centres[b].x() || (centres[a].x() == centres[b].x() && a < b);
+    });
+    struct Near {
+        std::size_t j;
+        real gap;
+    };
+    std::vector<std::vector<Near>> near(n);
+    for (std::size_t s = 0; s < n; ++s) {
+        const std::size_t i = order[s];
+        for (std::size_t t = s + 1; t < n; ++t) {
+            const std::size_t j = order[t];
+            if (centres[j].x() - centres[i].x() > 2 * rmax * (1 + touch)) break;
+            const real gap = (centres[j] - centres[i]).norm() - radii[i] - radii[j];
+            if (gap <= touch * std::min(radii[i], radii[j])) {
+                near[i].push_back({j, gap});
+                near[j].push_back({i, gap});
+            }
+        }
+    }
+    for (auto& v : near)
+        std::sort(v.begin(), v.end(), [](const Near& a, const Near& b) { return a.gap < b.gap || (a.gap == b.gap && a.j < b.j); });
+    std::vector<char> used(n, 0);
+    const auto nearest_free = [&](std::size_t i) -> std::size_t {
+        for (const Near& c : near[i])
+            if (!used[c.j]) return c.j;
+        return n;
+    };
+    std::size_t pairs = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (used[i]) continue;
+        used[i] = 1;
+        const std::size_t j = nearest_free(i);
+        if (j == n) {
+            groups.push_back({i});
+            continue;
+        }
+        used[j] = 1;
+        std::vector<std::size_t> g{i, j};
+        if (max_pebbles == 3 && pairs++ % 2 == 1) {
+            const std::size_t ki = nearest_free(i), kj = nearest_free(j);
+            const auto gap_of = [&](std::size_t a, std::size_t k) {
+                return (centres[k] - centres[a]).norm() - radii[a] - radii[k];
+            };
+            std::size_t k = ki;
+            if (k == n || (kj != n && gap_of(j, kj) < gap_of(i, ki))) k = kj;
+            if (k != n) {
+                used[k] = 1;
+                g.push_back(k);
+            }
+        }
+        groups.push_back(std::move(g));
+    }
+    return groups;
+}
+
+}  // namespace dfcouple::dem
