@@ -40,6 +40,7 @@
 #include "dfcouple/io/csv.hpp"
 #include "dfcouple/scenes/stone_column.hpp"
 #include "dfcouple/scenes/stone_column_probes.hpp"
+#include "dfcouple/scenes/stone_column_twin.hpp"
 #include "dfcouple/testing/balance.hpp"
 
 namespace {
@@ -57,6 +58,8 @@ struct Options {
     std::string restart;
     int threads = 0;
     bool quiet = false;
+    double twin_modulus = 0;  // Pa; > 0: also the FDM-only twin with an elastic column
+    double twin_settlement = 0.002;
     scenes::StoneColumnSpec spec;
 };
 
@@ -109,6 +112,28 @@ void write_snapshot(const scenes::StoneColumn<G>& cell, const fs::path& dir, dou
     col.close();
 }
 
+/// The FDM-only twin (scenes/stone_column_twin.hpp) to opt.twin_settlement: twin.csv.
+template <class G>
+void run_twin(const Options& opt, const scenes::StoneColumnSpec& spec, const fs::path& dir) {
+    const auto t0 = clock_type::now();
+    scenes::StoneColumnTwin<G> twin(spec, opt.twin_modulus);
+    const fdm::LoadSettlement r = twin.load(opt.twin_settlement);
+    io::CsvWriter csv(dir / "twin.csv", {"settlement_mm", "stress_kPa"});
+    csv.row(0.0, 0.0);
+    for (const fdm::LoadPoint& p : r.curve) csv.row(p.settlement * 1e3, p.pressure / 1e3);
+    csv.close();
+    fmt::print("D = {:.0f} mm FDM-only twin, elastic column E = {:.3g} MPa: stress at S =", spec.column_diameter * 1e3,
+               opt.twin_modulus / 1e6);
+    for (double s : {0.0005, 0.001, 0.002})
+        for (const fdm::LoadPoint& p : r.curve)
+            if (p.settlement >= s * (1 - 1e-9)) {
+                fmt::print(" {:.1f} mm: {:.1f} kPa,", s * 1e3, p.pressure / 1e3);
+                break;
+            }
+    fmt::print(" {} steps in {:.1f} s; {}\n", r.steps, std::chrono::duration<double>(clock_type::now() - t0).count(),
+               (dir / "twin.csv").string());
+}
+
 template <class G>
 int run(const Options& opt, double D) {
     scenes::StoneColumnSpec spec = opt.spec;
@@ -134,6 +159,7 @@ int run(const Options& opt, double D) {
                      settle.converged ? "" : ", NOT converged",
                      std::chrono::duration<double>(clock_type::now() - t0).count());
     }
+    if (opt.twin_modulus > 0) run_twin<G>(opt, spec, dir);
     const auto t1 = clock_type::now();
     const std::size_t discs = cell.scene().dem().body_count(), zones = cell.scene().soil().zone_count();
 
@@ -268,11 +294,17 @@ int main(int argc, char** argv) try {
     app.add_option("--restart", opt.restart,
                    "continue from this checkpoint (one diameter; every model option as in the run that wrote it)");
     app.add_flag("--quiet", opt.quiet, "no progress lines on stderr");
+    app.add_option("--twin-modulus", opt.twin_modulus,
+                   "also run the FDM-only twin whose column is elastic with this Young's modulus (Pa; 0: no twin)")
+        ->capture_default_str();
+    app.add_option("--twin-settlement", opt.twin_settlement, "the twin's platen settlement (m)")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
     if (!(opt.settlement > 0)) fail_input("--settlement", opt.settlement, "must be > 0");
     if (!(opt.checkpoint_every >= 0)) fail_input("--checkpoint-every", opt.checkpoint_every, "must be >= 0");
     if (opt.threads < 0) fail_input("--threads", opt.threads, "must be >= 0");
+    if (!(opt.twin_modulus >= 0)) fail_input("--twin-modulus", opt.twin_modulus, "must be >= 0");
+    if (!(opt.twin_settlement > 0)) fail_input("--twin-settlement", opt.twin_settlement, "must be > 0");
     if (!opt.restart.empty()) {
         if (opt.diameters.size() != 1)
             fail_input("--restart", opt.restart, "continues one run: give the one --diameter it was written with");

@@ -168,6 +168,41 @@ struct StoneColumnSpec {
     [[nodiscard]] real outer_radius() const noexcept { return cell_diameter / 2; }
 };
 
+/// Coordinates from `from` to `to`: the first width about h, each next `growth` times
+/// the last, scaled so that they end exactly at `to` (at least two intervals).
+inline std::vector<real> graded_coordinates(real from, real to, real h, real growth) {
+    const real L = std::abs(to - from);
+    if (L == 0) return {from};
+    const real n_real = growth == 1 ? L / h : std::log1p(L * (growth - 1) / h) / std::log(growth);
+    const auto n = static_cast<int>(std::max<long>(2, std::lround(n_real)));
+    std::vector<real> w(static_cast<std::size_t>(n));
+    real sum = 0;
+    for (int i = 0; i < n; ++i) sum += (w[static_cast<std::size_t>(i)] = std::pow(growth, i));
+    std::vector<real> x{from};
+    real acc = 0;
+    for (int i = 0; i < n; ++i) {
+        acc += w[static_cast<std::size_t>(i)];
+        x.push_back(from + (to - from) * acc / sum);
+    }
+    x.back() = to;
+    return x;
+}
+
+/// The cell's clay mesh coordinates: radially zone_size at the column edge, growing
+/// outward; vertically zone_size down to fine_depth, growing below (the clay far from
+/// the bulge needs no more). Returns {xs from a to b, ys from -H to 0}.
+inline std::pair<std::vector<real>, std::vector<real>> clay_coordinates(const StoneColumnSpec& s) {
+    const real a = s.radius(), b = s.outer_radius(), H = s.height;
+    std::vector<real> xs = graded_coordinates(a, b, s.zone_size, s.radial_growth);
+    std::vector<real> ys = graded_coordinates(-s.fine_depth, -H, s.zone_size, s.vertical_growth);
+    std::reverse(ys.begin(), ys.end());
+    if (s.fine_depth > 0) {
+        const std::vector<real> top = graded_coordinates(-s.fine_depth, 0, s.zone_size, 1);
+        ys.insert(ys.end(), top.begin() + 1, top.end());
+    }
+    return {std::move(xs), std::move(ys)};
+}
+
 // a field added to the spec must be listed in real_fields(), or a restart would not check it
 static_assert(sizeof(StoneColumnSpec) ==
                   StoneColumnSpec::real_fields().size() * sizeof(real) + 2 * sizeof(std::uint64_t),
@@ -359,16 +394,7 @@ private:
     }
 
     static SceneType make_scene(const StoneColumnSpec& s) {
-        const real a = s.radius(), b = s.outer_radius(), H = s.height;
-        // radially: zone_size at the column edge, growing outward; vertically: zone_size
-        // down to fine_depth, growing below (the clay far from the bulge needs no more)
-        const std::vector<real> xs = graded(a, b, s.zone_size, s.radial_growth);
-        std::vector<real> ys = graded(-s.fine_depth, -H, s.zone_size, s.vertical_growth);
-        std::reverse(ys.begin(), ys.end());
-        if (s.fine_depth > 0) {
-            const std::vector<real> top = graded(-s.fine_depth, 0, s.zone_size, 1);
-            ys.insert(ys.end(), top.begin() + 1, top.end());
-        }
+        auto [xs, ys] = clay_coordinates(s);
         const real rho = s.clay_unit_weight / (s.gravity > 0 ? s.gravity : 9.81);
         Clay clay(fdm::rectangle_grid(xs, ys),
                   {.E = s.clay_E, .nu = s.clay_nu, .cohesion = s.clay_cu, .friction = 0, .dilation = 0}, rho);
@@ -389,26 +415,6 @@ private:
         grains.set_wall_contact_params(pc.wall);
         return SceneType(std::move(clay), std::move(grains), Slice{s.slice_thickness}, ShapeFunctionSplit{},
                          SceneOptions{.coupler = {}, .safety = s.safety});
-    }
-
-    /// Coordinates from `from` to `to`: the first width about h, each next `growth` times
-    /// the last, scaled so that they end exactly at `to` (at least two intervals).
-    static std::vector<real> graded(real from, real to, real h, real growth) {
-        const real L = std::abs(to - from);
-        if (L == 0) return {from};
-        const real n_real = growth == 1 ? L / h : std::log1p(L * (growth - 1) / h) / std::log(growth);
-        const auto n = static_cast<int>(std::max<long>(2, std::lround(n_real)));
-        std::vector<real> w(static_cast<std::size_t>(n));
-        real sum = 0;
-        for (int i = 0; i < n; ++i) sum += (w[static_cast<std::size_t>(i)] = std::pow(growth, i));
-        std::vector<real> x{from};
-        real acc = 0;
-        for (int i = 0; i < n; ++i) {
-            acc += w[static_cast<std::size_t>(i)];
-            x.push_back(from + (to - from) * acc / sum);
-        }
-        x.back() = to;
-        return x;
     }
 
     void set_platen(real y, real v) {
