@@ -41,7 +41,7 @@ public:
             for (std::size_t i = 0; i < nn; ++i)
                 if (on_axis(x0, i)) fixed[i] |= 1U;
         for (std::size_t z = 0; z < mesh.zone_count(); ++z) {
-            const Quad& q = mesh.zone(z);
+            const Quad& q = mesh.zones()[z];
             for (int k = 0; k < 4; ++k) {
                 const std::size_t a = q[k], b = q[(k + 1) % 4];
                 BoundaryEdge& e = edges_[std::minmax(a, b)];

@@ -134,7 +134,7 @@ public:
             fail_input("fdm mesh zone count", nz, "must be <= 2^28 (corner indices are 32-bit)");
         if (nn > (std::size_t{1} << 31))
             fail_input("fdm mesh node count", nn, "must be <= 2^31 (node indices are 32-bit in the zone loop)");
-        for (std::size_t i = 0; i < nn; ++i) Geometry::check_node(i, mesh_.node(i));
+        for (std::size_t i = 0; i < nn; ++i) Geometry::check_node(i, mesh_.nodes()[i]);
         x0_ = mesh_.nodes();
         for (NodeField* f : {&u_, &v_, &fc_}) f->assign(nn);
         gx_.resize(nn);
@@ -148,7 +148,7 @@ public:
         cf_.assign(8 * nz, 0.0);
         real scale = 0;
         for (std::size_t z = 0; z < nz; ++z) {
-            const Quad& q = mesh_.zone(z);
+            const Quad& q = mesh_.zones()[z];
             for (int k = 0; k < 4; ++k) scale = std::max(scale, (x0_[q[(k + 1) % 4]] - x0_[q[k]]).norm());
             scale = std::max({scale, (x0_[q[2]] - x0_[q[0]]).norm(), (x0_[q[3]] - x0_[q[1]]).norm()});
         }
@@ -167,7 +167,11 @@ public:
     void prescribe_velocity(std::string_view group, const Vec2& v, Fix f) {
         for (const std::size_t i : mesh_.node_group(group)) prescribe_node_velocity(i, v, f);
     }
-    void prescribe_node_velocity(std::size_t i, const Vec2& v, Fix f) { bc_.prescribe(i, v, f, v_); }
+    void prescribe_node_velocity(std::size_t i, const Vec2& v, Fix f) {
+        require_index("fdm::Domain::prescribe_node_velocity node", i, node_count());
+        check_finite_vector("fdm::Domain::prescribe_node_velocity node", i, "velocity", v);
+        bc_.prescribe(i, v, f, v_);
+    }
     /// Frees the given components of a node group again (except u_r on the axis).
     void release(std::string_view group, Fix f) {
         for (const std::size_t i : mesh_.node_group(group)) bc_.release(x0_, i, f);
@@ -179,7 +183,11 @@ public:
     /// Adds a uniform traction vector t (Pa) on a group of boundary edges.
     void add_traction(std::string_view edge_group, const Vec2& t) { bc_.add_traction(mesh_, x0_, edge_group, t); }
     /// Adds a constant force (N, or N/rad) to node i.
-    void add_node_force(std::size_t i, const Vec2& f) { bc_.add_node_force(i, f); }
+    void add_node_force(std::size_t i, const Vec2& f) {
+        require_index("fdm::Domain::add_node_force node", i, node_count());
+        check_finite_vector("fdm::Domain::add_node_force node", i, "force", f);
+        bc_.add_node_force(i, f);
+    }
     /// Removes all edge and node loads (not gravity, not coupling forces).
     void clear_loads() { bc_.fext.assign(node_count()); }
 
@@ -246,7 +254,10 @@ public:
     /// Gives material m to zone z.
     void set_zone_material(std::size_t z, std::size_t m) { (void)assign_zones({z}, m); }
     [[nodiscard]] std::size_t material_count() const noexcept { return mats_.count(); }
-    [[nodiscard]] std::size_t zone_material(std::size_t z) const { return mats_.of_zone(z); }
+    [[nodiscard]] std::size_t zone_material(std::size_t z) const {
+        require_index("fdm::Domain::zone_material zone", z, zone_count());
+        return mats_.of_zone(z);
+    }
     /// Parameters and density of material m (0: the constructor's).
     [[nodiscard]] const params& material(std::size_t m) const { return mats_.material(m); }
     [[nodiscard]] real density(std::size_t m) const { return mats_.density(m); }
@@ -310,7 +321,10 @@ public:
     [[nodiscard]] bool mass_scaled() const noexcept { return mass_scaling_dt_ > 0; }
     /// The mass that accelerates node i (v += dt F / m): the scaled mass with mass
     /// scaling, else node_mass(i).
-    [[nodiscard]] real node_inertial_mass(std::size_t i) const { return 1 / inv_mass_[i]; }
+    [[nodiscard]] real node_inertial_mass(std::size_t i) const {
+        check_node("fdm::Domain::node_inertial_mass node", i);
+        return 1 / inv_mass_[i];
+    }
 
     // --- large strain ------------------------------------------------------------
     /// Large strain (off by default): the zone geometry follows the nodes (x += dt v each
@@ -334,16 +348,28 @@ public:
 
     // --- ContinuumDomain -------------------------------------------------------
     [[nodiscard]] std::size_t node_count() const noexcept { return x0_.size(); }
+    // The node and zone accessors check their index (input_error naming it and the
+    // count); the step's loops use the arrays directly.
     /// Current position x0 + u (m).
-    [[nodiscard]] Vec2 node_position(std::size_t i) const { return x0_[i] + u_[i]; }
+    [[nodiscard]] Vec2 node_position(std::size_t i) const {
+        check_node("fdm::Domain::node_position node", i);
+        return x0_[i] + u_[i];
+    }
     /// Half-step (leapfrog) velocity of the last step (m/s).
-    [[nodiscard]] Vec2 node_velocity(std::size_t i) const { return v_[i]; }
+    [[nodiscard]] Vec2 node_velocity(std::size_t i) const {
+        check_node("fdm::Domain::node_velocity node", i);
+        return v_[i];
+    }
     /// Lumped physical mass (kg per unit thickness, or per radian when axisymmetric).
-    [[nodiscard]] real node_mass(std::size_t i) const { return mass_[i]; }
+    [[nodiscard]] real node_mass(std::size_t i) const {
+        check_node("fdm::Domain::node_mass node", i);
+        return mass_[i];
+    }
     /// Replaces node i's coupling force for the following steps (N, or N/rad). A non-zero
     /// force while mass scaling is on is a state_error (a coupled run needs real masses).
     void set_coupling_force(std::size_t i, const Vec2& f) {
         require_index("fdm coupling force node", i, node_count());
+        check_finite_vector("fdm::Domain::set_coupling_force node", i, "force", f);
         if (mass_scaled() && (f.x() != 0 || f.y() != 0))
             throw state_error(fmt::format(
                 "dfcouple: fdm::Domain::set_coupling_force(node {}): mass scaling is on; a coupled run needs the "
@@ -379,10 +405,19 @@ public:
     }
 
     /// Steps with dt = safety * critical_dt() until the unbalanced-force ratio is at or
-    /// below `ratio` (checked after every step) or max_steps have been taken.
+    /// below `ratio` (checked after every step) or max_steps (>= 1) have been taken.
+    /// converged is true only when a step of this call reached the ratio; otherwise the
+    /// result holds the ratio of the last step. safety lies in [1e-6, 1]; above 1 (a
+    /// stability study) only with set_check_stable_step(false).
     [[nodiscard]] SolveResult solve(real ratio, std::size_t max_steps, real safety = 0.9) {
         require_positive("fdm::Domain::solve ratio", ratio);
-        require_in_range("fdm::Domain::solve safety", safety, 1e-6, 1.0);
+        if (max_steps < 1) fail_input("fdm::Domain::solve max_steps", max_steps, "must be >= 1");
+        if (allow_unstable_)
+            require_in_range("fdm::Domain::solve safety", safety, 1e-6, 1e6);
+        else if (!(safety >= 1e-6 && safety <= 1.0))
+            fail_input("fdm::Domain::solve safety", safety,
+                       "must lie in [1e-6, 1] while the stable-step check is on (set_check_stable_step(false) for "
+                       "a stability study)");
         SolveResult r;
         const real dt = safety * critical_dt_;
         while (r.steps < max_steps) {
@@ -492,12 +527,16 @@ public:
     /// Total force on node i in the last step, fixed components included (at a support
     /// it is minus the reaction): zones + loads + gravity + coupling (before damping).
     [[nodiscard]] Vec2 node_force(std::size_t i) const {
+        check_node("fdm::Domain::node_force node", i);
         real fx = 0, fy = 0, ax = 0, ay = 0;
         gather(i, fx, fy, ax, ay);
         return Vec2(fx, fy) + bc_.fext[i] + fc_[i] + mass_[i] * g_;
     }
     /// The applied force magnitude of node i in the last step (see unbalanced_force_ratio).
-    [[nodiscard]] real node_applied_force(std::size_t i) const { return applied(i).norm(); }
+    [[nodiscard]] real node_applied_force(std::size_t i) const {
+        check_node("fdm::Domain::node_applied_force node", i);
+        return applied(i).norm();
+    }
     /// Sum of the support reactions over the fixed components of a node group.
     [[nodiscard]] Vec2 reaction(std::string_view group) const {
         Vec2 r = Vec2::Zero();
@@ -508,9 +547,19 @@ public:
         }
         return r;
     }
-    [[nodiscard]] Vec2 node_displacement(std::size_t i) const { return u_[i]; }
-    [[nodiscard]] Vec2 node_reference_position(std::size_t i) const { return x0_[i]; }
-    [[nodiscard]] bool is_fixed(std::size_t i, int component) const { return bc_.is_fixed(i, component); }
+    [[nodiscard]] Vec2 node_displacement(std::size_t i) const {
+        check_node("fdm::Domain::node_displacement node", i);
+        return u_[i];
+    }
+    [[nodiscard]] Vec2 node_reference_position(std::size_t i) const {
+        check_node("fdm::Domain::node_reference_position node", i);
+        return x0_[i];
+    }
+    [[nodiscard]] bool is_fixed(std::size_t i, int component) const {
+        check_node("fdm::Domain::is_fixed node", i);
+        if (component != 0 && component != 1) fail_input("fdm::Domain::is_fixed component", component, "must be 0 or 1");
+        return bc_.is_fixed(i, component);
+    }
     [[nodiscard]] std::size_t zone_count() const noexcept { return mesh_.zone_count(); }
     /// Zone stress: the mean of its two overlays, each the weighted mean of its triangles
     /// (weights: the triangle volumes in the current geometry).
@@ -518,8 +567,14 @@ public:
         return fdm::zone_stress<Geometry>(mesh_.zone(z), gx_, gy_, stress_.data() + 4 * z);
     }
     /// Stress of sub-zone triangle t (0..3: abc, acd, abd, bcd) of zone z.
-    [[nodiscard]] const SymTensor& triangle_stress(std::size_t z, int t) const { return stress_[4 * z + t]; }
-    [[nodiscard]] const state& triangle_state(std::size_t z, int t) const { return state_[4 * z + t]; }
+    [[nodiscard]] const SymTensor& triangle_stress(std::size_t z, int t) const {
+        check_triangle("fdm::Domain::triangle_stress", z, t);
+        return stress_[4 * z + t];
+    }
+    [[nodiscard]] const state& triangle_state(std::size_t z, int t) const {
+        check_triangle("fdm::Domain::triangle_state", z, t);
+        return state_[4 * z + t];
+    }
     /// Area centroid of zone z in the reference geometry.
     [[nodiscard]] Vec2 zone_centroid(std::size_t z) const { return fdm::zone_centroid(mesh_.zone(z), x0_); }
     [[nodiscard]] const Mesh& mesh() const noexcept { return mesh_; }
@@ -537,6 +592,7 @@ public:
     /// their prescribed value.
     void set_node_velocity(std::size_t i, const Vec2& v) {
         require_index("fdm node", i, node_count());
+        check_finite_vector("fdm::Domain::set_node_velocity node", i, "velocity", v);
         for (int c = 0; c < 2; ++c) v_.c(c)[i] = bc_.is_fixed(i, c) ? bc_.vp.c(c)[i] : v[c];
     }
     /// The thread count a step uses (parallel::threads: 1 without OpenMP, below
@@ -544,6 +600,25 @@ public:
     [[nodiscard]] int threads() const noexcept { return parallel::threads(zone_count(), parallel_zones); }
 
 private:
+    /// i < node_count(), else an input_error naming i and the count (the message is
+    /// formatted only then: the coupler reads interface nodes at every step).
+    void check_node(const char* what, std::size_t i) const {
+        if (i >= node_count()) [[unlikely]]
+            require_index(what, i, node_count());
+    }
+    void check_triangle(const char* what, std::size_t z, int t) const {
+        if (z >= zone_count()) [[unlikely]]
+            require_index(fmt::format("{} zone", what), z, zone_count());
+        if (t < 0 || t > 3) [[unlikely]]
+            fail_input(fmt::format("{} triangle of zone {}", what, z), t, "must be 0..3");
+    }
+    /// A vector set on node i must be finite: input_error "<what> i <field> = (x, y)".
+    static void check_finite_vector(const char* what, std::size_t i, const char* field, const Vec2& v) {
+        if (std::isfinite(v.x()) && std::isfinite(v.y())) [[likely]]
+            return;
+        fail_input(fmt::format("{} {} {}", what, i, field), fmt::format("({}, {})", v.x(), v.y()), "must be finite");
+    }
+
     /// Adds node i's corner forces of the last step to (fx, fy) and their magnitudes per
     /// component to (ax, ay), in ascending zone order.
     void gather(std::size_t i, real& fx, real& fy, real& ax, real& ay) const noexcept {

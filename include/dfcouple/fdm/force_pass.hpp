@@ -147,15 +147,15 @@ struct CornerLists {
         const std::size_t nn = mesh.node_count(), nz = mesh.zone_count();
         begin.assign(nn + 1, 0);
         for (std::size_t z = 0; z < nz; ++z)
-            for (int k = 0; k < 4; ++k) ++begin[mesh.zone(z)[k] + 1];
+            for (int k = 0; k < 4; ++k) ++begin[mesh.zones()[z][k] + 1];
         for (std::size_t i = 0; i < nn; ++i) begin[i + 1] += begin[i];
         corner.assign(4 * nz, 0);
         std::vector<std::uint32_t> next(begin.begin(), begin.end() - 1);
         for (std::size_t z = 0; z < nz; ++z)
-            for (int k = 0; k < 4; ++k) corner[next[mesh.zone(z)[k]]++] = static_cast<std::uint32_t>(8 * z + 2 * k);
+            for (int k = 0; k < 4; ++k) corner[next[mesh.zones()[z][k]]++] = static_cast<std::uint32_t>(8 * z + 2 * k);
         zone_nodes.resize(nz);
         for (std::size_t z = 0; z < nz; ++z)
-            for (int k = 0; k < 4; ++k) zone_nodes[z][k] = static_cast<std::uint32_t>(mesh.zone(z)[k]);
+            for (int k = 0; k < 4; ++k) zone_nodes[z][k] = static_cast<std::uint32_t>(mesh.zones()[z][k]);
     }
 
     /// Adds node i's corner forces cf to (fx, fy) and their magnitudes per component to

@@ -20,7 +20,7 @@ template <class Geometry, class RhoOfZone>
 [[nodiscard]] std::vector<real> lumped_masses(const Mesh& mesh, const std::vector<Vec2>& x0, RhoOfZone&& rho_of_zone) {
     std::vector<real> m(mesh.node_count(), 0.0);
     for (std::size_t z = 0; z < mesh.zone_count(); ++z) {
-        const Quad& q = mesh.zone(z);
+        const Quad& q = mesh.zones()[z];
         const real rho = rho_of_zone(z);
         for (int t = 0; t < 4; ++t) {
             const Vec2& p0 = x0[q[zone_triangles[t][0]]];
@@ -42,7 +42,7 @@ template <class Geometry, class ModulusOfZone>
                                               ModulusOfZone&& modulus_of_zone, real dt, real amplification) {
     std::vector<real> m(mesh.node_count(), 0.0);
     for (std::size_t z = 0; z < mesh.zone_count(); ++z) {
-        const Quad& q = mesh.zone(z);
+        const Quad& q = mesh.zones()[z];
         const real M = modulus_of_zone(z);
         for (int t = 0; t < 4; ++t) {
             const Vec2* p[3] = {&x0[q[zone_triangles[t][0]]], &x0[q[zone_triangles[t][1]]],

@@ -98,8 +98,17 @@ public:
 
     [[nodiscard]] std::size_t node_count() const noexcept { return x_.size(); }
     [[nodiscard]] std::size_t zone_count() const noexcept { return zones_.size(); }
-    [[nodiscard]] const Vec2& node(std::size_t i) const { return x_[i]; }
-    [[nodiscard]] const Quad& zone(std::size_t z) const { return zones_[z]; }
+    /// Node i's position; input_error naming i and the node count when i is out of range.
+    /// (Loops over the mesh use nodes() and zones(), which are not checked.)
+    [[nodiscard]] const Vec2& node(std::size_t i) const {
+        if (i >= x_.size()) require_index("fdm::Mesh::node index", i, x_.size());
+        return x_[i];
+    }
+    /// Zone z's nodes; input_error naming z and the zone count when z is out of range.
+    [[nodiscard]] const Quad& zone(std::size_t z) const {
+        if (z >= zones_.size()) require_index("fdm::Mesh::zone index", z, zones_.size());
+        return zones_[z];
+    }
     [[nodiscard]] const std::vector<Vec2>& nodes() const noexcept { return x_; }
     [[nodiscard]] const std::vector<Quad>& zones() const noexcept { return zones_; }
 

@@ -23,7 +23,7 @@ inline constexpr real critical_dt_constant = 0.8;
 /// A zone's area over its longer diagonal (reference geometry x0): its critical step is
 /// critical_dt_constant times this over c_p.
 [[nodiscard]] inline real zone_area_over_diagonal(const Mesh& mesh, const std::vector<Vec2>& x0, std::size_t z) {
-    const Quad& q = mesh.zone(z);
+    const Quad& q = mesh.zones()[z];
     const real dmax = std::max((x0[q[2]] - x0[q[0]]).norm(), (x0[q[3]] - x0[q[1]]).norm());
     return mesh.zone_area(z) / dmax;
 }
