@@ -1,7 +1,9 @@
 #pragma once
 // The dfcouple error family. Every message names the field (or path, or place)
 // and the offending value, so that a user can tell what to change.
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -39,6 +41,12 @@ class state_error : public error {
 public:
     using error::error;
 };
+
+/// The reason of a failed system call from its errno (std::strerror), for io_error
+/// messages: "No space left on device", "Is a directory", ...
+[[nodiscard]] inline std::string errno_reason(int err) {
+    return err != 0 ? std::string(std::strerror(err)) : std::string("no reason given by the system (errno 0)");
+}
 
 /// Throw an input_error of the form "field = value: requirement".
 template <class T>

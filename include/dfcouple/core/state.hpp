@@ -16,6 +16,7 @@
 // (expect_types) so that a state of other types is refused naming both. The values
 // are written as raw bytes: a restored run continues bit-identically on the same
 // build; the file is not portable between architectures (byte order, padding).
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -54,8 +55,12 @@ inline constexpr std::uint32_t state_format_version = 1;
 /// Writes a state file section by section; io_error naming the path on failure.
 class StateWriter {
 public:
-    explicit StateWriter(const std::filesystem::path& path) : path_(path), f_(path, std::ios::binary | std::ios::trunc) {
-        if (!f_) throw io_error(fmt::format("dfcouple: cannot open the state file '{}' for writing", path_.string()));
+    explicit StateWriter(const std::filesystem::path& path) : path_(path) {
+        errno = 0;
+        f_.open(path, std::ios::binary | std::ios::trunc);
+        if (!f_)
+            throw io_error(fmt::format("dfcouple: cannot open the state file '{}' for writing: {}", path_.string(),
+                                       errno_reason(errno)));
         f_.write(detail::state_magic, sizeof detail::state_magic);
         const std::uint32_t v = detail::state_format_version;
         f_.write(reinterpret_cast<const char*>(&v), sizeof v);
@@ -118,9 +123,16 @@ public:
 
     void close() {
         if (open_) end_section();
+        // the error of a failed write (a full disc, a quota) shows at the flush or the close
+        const int before = errno;
+        errno = 0;
         f_.flush();
+        int err = errno;
         f_.close();
-        if (!f_) throw io_error(fmt::format("dfcouple: writing the state file '{}' failed", path_.string()));
+        if (err == 0) err = errno;
+        if (!f_) throw io_error(fmt::format("dfcouple: writing the state file '{}' failed: {}", path_.string(),
+                                            errno_reason(err)));
+        errno = before;
     }
     [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 

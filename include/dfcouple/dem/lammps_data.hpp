@@ -16,6 +16,7 @@
 // text that reads back to the same double, so write -> read is exact.
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -122,8 +123,14 @@ T number(const Where& w, std::string_view token, std::string_view field) {
 /// non-positive diameter, velocities of unknown or repeated ids).
 [[nodiscard]] inline LammpsData read_lammps_data(const std::filesystem::path& path) {
     using namespace detail::lammps;
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw io_error(fmt::format("dfcouple: LAMMPS data file {} is a directory, not a file", path.string()));
+    errno = 0;
     std::ifstream in(path);
-    if (!in) throw io_error(fmt::format("dfcouple: cannot open LAMMPS data file {} for reading", path.string()));
+    if (!in)
+        throw io_error(fmt::format("dfcouple: cannot open LAMMPS data file {} for reading: {}", path.string(),
+                                   errno_reason(errno)));
     LammpsData d;
     std::string raw;
     std::size_t line = 0;
@@ -248,8 +255,11 @@ T number(const Where& w, std::string_view token, std::string_view field) {
 /// Writes `d` as a LAMMPS data file (atom_style sphere, with a Velocities section),
 /// numbers in their shortest round-trip form. Throws io_error naming the path.
 inline void write_lammps_data(const std::filesystem::path& path, const LammpsData& d) {
+    errno = 0;
     std::FILE* f = std::fopen(path.string().c_str(), "w");
-    if (!f) throw io_error(fmt::format("dfcouple: cannot open LAMMPS data file {} for writing", path.string()));
+    if (!f)
+        throw io_error(fmt::format("dfcouple: cannot open LAMMPS data file {} for writing: {}", path.string(),
+                                   errno_reason(errno)));
     std::string out;
     out.reserve(160 * (d.discs.size() + 8));
     auto it = std::back_inserter(out);
@@ -262,9 +272,13 @@ inline void write_lammps_data(const std::filesystem::path& path, const LammpsDat
     fmt::format_to(it, "\nVelocities\n\n");
     for (const LammpsDisc& a : d.discs)
         fmt::format_to(it, "{} {} {} {} {} {} {}\n", a.id, a.v.x(), a.v.y(), a.vz, a.wx, a.wy, a.omega);
-    const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
-    if (std::fclose(f) != 0 || !ok)
-        throw io_error(fmt::format("dfcouple: write error on LAMMPS data file {}", path.string()));
+    errno = 0;
+    const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size() && std::fflush(f) == 0;
+    int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (err == 0) err = errno;
+    if (!closed || !ok)
+        throw io_error(fmt::format("dfcouple: write error on LAMMPS data file {}: {}", path.string(), errno_reason(err)));
 }
 
 }  // namespace dfcouple::dem

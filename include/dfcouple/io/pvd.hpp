@@ -45,7 +45,12 @@ public:
         if (relative_file.empty()) throw input_error("dfcouple: PvdWriter file name is empty");
         if (part < 0) fail_input("PvdWriter part", part, "must be >= 0");
         entries_.push_back({time, std::move(relative_file), part});
-        write();
+        try {
+            write();
+        } catch (...) {
+            entries_.pop_back();  // the collection on disc does not have it: neither does entries()
+            throw;
+        }
     }
 
     /// Rewrites the whole collection; io_error naming the path on failure.
