@@ -16,3 +16,5 @@ dfcouple_add_catch(NAME dem.hexagonal_moduli FILTER "[dem][hexagonal]~[slow]" LA
 dfcouple_add_catch(NAME dem.hexagonal_moduli_range FILTER "[dem][hexagonal][slow]" LABELS dem slow)
 dfcouple_add_catch(NAME dem.dense_energy FILTER "[dem][dense]~[slow]" LABELS dem)
 dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" LABELS dem slow)
+# tests/test_reliability_dem.cpp: provoked faults stop cleanly (docs/reliability.md).
+dfcouple_add_catch(NAME dem.reliability FILTER "[dem][reliability]" LABELS dem)

@@ -100,6 +100,7 @@ public:
         require_finite("DomainOptions.gravity y", opt_.gravity.y());
         require_non_negative("DomainOptions.skin", opt_.skin);
         require_positive("DomainOptions.safety", opt_.safety);
+        check_safety(opt_.safety, opt_.check_stable_step);
     }
 
     // --- building ---------------------------------------------------------------------
@@ -116,6 +117,7 @@ public:
         require_positive("dem::Domain disc radius", radius);
         require_positive("dem::Domain disc density", density);
         check_point("dem::Domain disc centre", x);
+        check_motion("dem::Domain::add_disc", p_.body_count(), v, omega);
         const real m = density * opt_.thickness * std::numbers::pi * radius * radius;
         const index_t b = p_.push_disc(x, radius, m, v, omega);
         stiff_.emplace_back();
@@ -131,6 +133,7 @@ public:
         require_positive("dem::Domain clump density", density);
         require_finite("dem::Domain clump angle", angle);
         check_point("dem::Domain clump centre", x);
+        check_motion("dem::Domain::add_clump", p_.body_count(), v, omega);
         const AreaProperties ap = union_properties(shape.pebbles);
         const real m = density * opt_.thickness * ap.area;
         const real j = density * opt_.thickness * ap.polar;
@@ -190,11 +193,13 @@ public:
     /// displacement since the last pass stays the one the old velocity made.
     void set_velocity(std::size_t b, const Vec2& v) {
         require_index("dem::Domain set_velocity body", b, p_.body_count());
+        check_motion("dem::Domain::set_velocity", b, v, 0);
         p_.store_displacements();
         p_.bodies.v[b] = v;
     }
     void set_spin(std::size_t b, real omega) {
         require_index("dem::Domain set_spin body", b, p_.body_count());
+        check_motion("dem::Domain::set_spin", b, Vec2::Zero(), omega);
         p_.store_displacements();
         p_.bodies.omega[b] = omega;
     }
@@ -213,8 +218,7 @@ public:
 
     void set_wall(std::size_t w, const WallKinematics& k) {
         require_index("dem::Domain wall", w, walls_.size());
-        check_point("dem::Domain wall end a", k.a);
-        check_point("dem::Domain wall end b", k.b);
+        check_wall(w, k);
         walls_.now[w] = k;
     }
 
@@ -249,41 +253,29 @@ public:
     [[nodiscard]] real wall_stiffness(std::size_t w) const { return walls_.stiffness.at(w); }
 
     /// Advance the bodies by dt with the forces of the last pass (damping applied here).
+    /// A refusal (input_error for dt, instability_error for a body) leaves the domain as
+    /// it was: the integrator swaps its update in only when no body failed (integrator.hpp).
     void integrate(real dt) {
-        if (!(std::isfinite(dt) && dt > 0)) fail_input("dem::Domain step dt", dt, "must be finite and > 0");
-        if (opt_.check_stable_step && (stiff_pass_ || dt != p_.last_dt)) {
-            const real crit = critical_dt();
-            if (dt > opt_.safety * crit) {
-                throw input_error(fmt::format(
-                    "dfcouple: dem::Domain step dt = {:.6g} s exceeds the stable limit safety x critical_dt = {:.6g} x "
-                    "{:.6g} = {:.6g} s (body {} limits it); reduce dt, or set DomainOptions.check_stable_step = false "
-                    "for a stability study",
-                    dt, opt_.safety, crit, opt_.safety * crit, critical_body()));
-            }
-        }
-        const bool discs = p_.implicit || (p_.discs && !dirty_);
-        const IntegrationResult r = integrator_.run(p_, c_, damp_, opt_.energy_accounts, dt, discs, energy_);
-        if (r.fault == BodyFault::non_finite)
-            throw instability_error(fmt::format(
-                "dfcouple: dem::Domain body {} has a non-finite state at step {} (t = {:.6g} s, dt = {:.6g} s): "
-                "the run is unstable; reduce dt (critical_dt estimate {:.6g} s)",
-                r.body, steps_, time_, dt, critical_dt()));
-        if (r.fault == BodyFault::moved_too_far) {
-            const Vec2 v = p_.bodies.v[r.body];
-            throw instability_error(fmt::format(
-                "dfcouple: dem::Domain body {} moved {:.6g} m in one step, more than its radius {:.6g} m, at step "
-                "{} (t = {:.6g} s, dt = {:.6g} s, speed {:.6g} m/s): the run is unstable or the step too large "
-                "(critical_dt estimate {:.6g} s)",
-                r.body, (dt * v).norm(), p_.bodies.radius[r.body], steps_, time_, dt, v.norm(), critical_dt()));
-        }
-        time_ += dt;
-        ++steps_;
+        check_dt(dt);
+        advance(dt, opt_.check_stable_step && (stiff_pass_ || dt != p_.last_dt));
     }
 
-    /// One DEM step: a force pass, then integration by dt.
+    /// One DEM step: a force pass, then integration by dt. All or nothing: dt is checked
+    /// against the stable step of the last refreshing pass before the pass (afterwards
+    /// only when there is no estimate yet, at the first pass after a body, wall, bond or
+    /// law was added: the estimate of a pass that refreshes the sums is checked at the
+    /// next step), and a body that fails the update leaves every body where it was. So
+    /// a refused step leaves positions, velocities, contacts with their history, wall
+    /// loads, time and counters exactly as they were (except that refusal after the pass
+    /// on a fresh domain, which leaves the pass's forces; tunnelling, found by the pass,
+    /// belongs to the step before, which has already moved the pebble through the wall).
+    /// docs/reliability.md lists the cases.
     void step(real dt) {
+        check_dt(dt);
+        const bool estimated = !dirty_ && passes_ > 0;  // the stiffness sums of a refreshing pass
+        if (opt_.check_stable_step && estimated) check_stable(dt);
         compute_forces();
-        integrate(dt);
+        advance(dt, opt_.check_stable_step && !estimated);
     }
 
     /// The stability limit estimate (s), rule in timestep.hpp, from the stiffness sums
@@ -338,7 +330,11 @@ public:
     [[nodiscard]] const law_params& wall_contact_params(std::size_t law = 0) const { return wall_laws_.at(law); }
     [[nodiscard]] const DomainOptions& options() const noexcept { return opt_; }
     /// DomainOptions::check_stable_step after construction (the same name in fdm::Domain).
-    void set_check_stable_step(bool check) noexcept { opt_.check_stable_step = check; }
+    /// Turning the check on with DomainOptions.safety above 1 is an input_error.
+    void set_check_stable_step(bool check) {
+        check_safety(opt_.safety, check);
+        opt_.check_stable_step = check;
+    }
     [[nodiscard]] bool check_stable_step() const noexcept { return opt_.check_stable_step; }
     /// The thread count a pass uses (parallel::threads: 1 without OpenMP, below
     /// parallel_min pairs or inside a parallel region).
@@ -507,7 +503,10 @@ private:
         s.value(d.law_);
         s.vector(d.wall_laws_);
         s.value(d.damp_);
-        s.value(d.opt_);
+        if constexpr (std::is_const_v<D>)
+            s.value(state_bytes(d.opt_));  // the padding zeroed: one state, one file
+        else
+            s.value(d.opt_);
         Particles::io(s, d.p_);
         s.vector(d.walls_.now);
         s.vector(d.walls_.last);
@@ -545,6 +544,71 @@ private:
         for (std::size_t w = 0; w < walls_.size(); ++w)
             if (walls_.law[w] >= wall_laws_.size())
                 bad(fmt::format("wall {} has law {} of {}", w, walls_.law[w], wall_laws_.size()));
+    }
+
+    /// A safety factor above 1 allows steps above the critical one: only for a stability
+    /// study, with the stable-step check off.
+    static void check_safety(real safety, bool checked) {
+        if (checked && safety > 1)
+            fail_input("DomainOptions.safety", safety,
+                       "must be <= 1 while the stable-step check is on (a step above critical_dt() is unstable); set "
+                       "DomainOptions.check_stable_step = false for a stability study");
+    }
+    /// A body's velocity and spin as given: finite, else an input_error naming the call,
+    /// the body and the value.
+    static void check_motion(const char* what, std::size_t b, const Vec2& v, real omega) {
+        if (std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(omega)) [[likely]]
+            return;
+        if (!std::isfinite(omega)) fail_input(fmt::format("{} body {} spin", what, b), omega, "must be finite");
+        fail_input(fmt::format("{} body {} velocity", what, b), fmt::format("({}, {})", v.x(), v.y()), "must be finite");
+    }
+    /// Wall w's ends and end velocities: finite (formatted only for a wall that fails).
+    static void check_wall(std::size_t w, const WallKinematics& k) {
+        if (std::isfinite(k.a.x() + k.a.y() + k.b.x() + k.b.y() + k.va.x() + k.va.y() + k.vb.x() + k.vb.y()))
+            [[likely]] return;
+        const std::pair<const char*, const Vec2*> parts[] = {{"end a", &k.a}, {"end b", &k.b},
+                                                             {"end a velocity", &k.va}, {"end b velocity", &k.vb}};
+        for (const auto& [name, x] : parts)
+            if (!(std::isfinite(x->x()) && std::isfinite(x->y())))
+                fail_input(fmt::format("dem::Domain::set_wall wall {} {}", w, name),
+                           fmt::format("({}, {})", x->x(), x->y()), "must be finite");
+        // finite parts whose sum overflowed: nothing to refuse
+    }
+
+    static void check_dt(real dt) {
+        if (!(std::isfinite(dt) && dt > 0)) fail_input("dem::Domain step dt", dt, "must be finite and > 0");
+    }
+    /// dt <= safety x critical_dt(), else the input_error of the stable-step check.
+    void check_stable(real dt) const {
+        const real crit = critical_dt();
+        if (dt > opt_.safety * crit) {
+            throw input_error(fmt::format(
+                "dfcouple: dem::Domain step dt = {:.6g} s exceeds the stable limit safety x critical_dt = {:.6g} x "
+                "{:.6g} = {:.6g} s (body {} limits it); reduce dt, or set DomainOptions.check_stable_step = false "
+                "for a stability study",
+                dt, opt_.safety, crit, opt_.safety * crit, critical_body()));
+        }
+    }
+    /// The update by dt (the stable-step check first when `check`); nothing changes when it throws.
+    void advance(real dt, bool check) {
+        if (check) check_stable(dt);
+        const bool discs = p_.implicit || (p_.discs && !dirty_);
+        const IntegrationResult r = integrator_.run(p_, c_, damp_, opt_.energy_accounts, dt, discs, energy_);
+        if (r.fault == BodyFault::non_finite)
+            throw instability_error(fmt::format(
+                "dfcouple: dem::Domain body {} has a non-finite state at step {} (t = {:.6g} s, dt = {:.6g} s): "
+                "the run is unstable; reduce dt (critical_dt estimate {:.6g} s); the step was not applied",
+                r.body, steps_, time_, dt, critical_dt()));
+        if (r.fault == BodyFault::moved_too_far) {
+            const Vec2 v = r.velocity;
+            throw instability_error(fmt::format(
+                "dfcouple: dem::Domain body {} moved {:.6g} m in the refused step, more than its radius {:.6g} m, "
+                "at step {} (t = {:.6g} s, dt = {:.6g} s, speed {:.6g} m/s): the run is unstable or the step too "
+                "large (critical_dt estimate {:.6g} s); the step was not applied",
+                r.body, (dt * v).norm(), p_.bodies.radius[r.body], steps_, time_, dt, v.norm(), critical_dt()));
+        }
+        time_ += dt;
+        ++steps_;
     }
 
     static void check_point(const char* field, const Vec2& x) {

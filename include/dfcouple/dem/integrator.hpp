@@ -7,6 +7,15 @@
 // books. The damping policy (damping.hpp) acts on the unbalanced force here, before the
 // update.
 //
+// All or nothing: the update reads the particles' arrays and writes its own copies of
+// the arrays it changes (positions, velocities, spins, angles, kicks, pebble positions,
+// the displacements since the pass), which are swapped in (O(1)) only when no body
+// failed. A step that finds a non-finite state or a move longer than a radius leaves
+// the particles exactly as they were, at no cost to a step that succeeds (the same loads
+// and stores as an update in place; the memory of one more set of those arrays), so the
+// caller can lower dt and go on. (Checking every body before the update would read the
+// arrays twice; a rollback would need a copy at every step.)
+//
 // Threads (core/parallel.hpp, parallel::reduce_chunks): the bodies in static chunks; the
 // damping work summed per thread and then in thread order, so a run is deterministic
 // for a given thread count.
@@ -14,6 +23,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
 
 #include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
@@ -32,6 +42,7 @@ enum class BodyFault : int { none = 0, non_finite = 1, moved_too_far = 2 };
 struct IntegrationResult {
     std::size_t body = 0;
     BodyFault fault = BodyFault::none;
+    Vec2 velocity = Vec2::Zero();  ///< the faulty body's velocity after the update that was refused
 };
 
 template <class Damping>
@@ -47,7 +58,8 @@ public:
     IntegrationResult run(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
                           bool discs, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size();
-        P.store_displacements();  // a second step without a pass: the displacements add up in du, dth
+        // a second step without a pass: the displacements add up in du, dth (the first
+        // one's are dt v, dt omega, the velocities before this step)
         const Pointers h = pointers(P, C);
         // bodies in static chunks; the damping work and the largest displacement summed per
         // thread, then in thread order; the first fault of each chunk, the lowest body wins
@@ -79,14 +91,21 @@ public:
         const real moved2 = total.moved2;  // largest squared pebble displacement since the neighbour build
         const std::size_t bad = total.bad;
         const int why = total.why;
-        if (bad < nb) return {bad, static_cast<BodyFault>(why)};
+        if (bad < nb) return {bad, static_cast<BodyFault>(why), v_[bad]};  // nothing swapped in: P as it was
+        swap_in(P);
         P.unpassed = std::min(P.unpassed + 1, 2);
         C.max_moved2 = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
         P.last_dt = dt;
         return {};
     }
 
-    [[nodiscard]] std::size_t memory_bytes() const noexcept { return 0; }  // holds nothing between steps
+    /// The arrays the next update writes (the state before the last one).
+    [[nodiscard]] std::size_t memory_bytes() const noexcept {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        add(x_); add(v_); add(omega_); add(theta_); add(kick_); add(px_); add(du_); add(dth_);
+        return n;
+    }
 
 private:
     /// What a chunk of bodies sums: the damping work, the largest squared displacement,
@@ -100,8 +119,11 @@ private:
     /// The arrays the update touches, as plain pointers: vectorised stores may alias
     /// anything, so the vectors' data pointers would be reloaded after each.
     struct Pointers {
-        Vec2 *x, *v, *du, *px;
-        real *omega, *theta, *dth;
+        const Vec2 *x, *v, *du;  ///< du: nullptr when the displacements are dt v (one step since the pass)
+        const real *omega, *theta, *dth;
+        Vec2 *xo, *vo, *duo, *px;  ///< the update's arrays; duo: nullptr when nothing is stored
+        real *omegao, *thetao, *dtho;
+        real last_dt;  ///< the step before this one (for du = last_dt v)
         Kick* kick;
         const Vec2* force;
         const real* torque;
@@ -110,17 +132,45 @@ private:
         const BuildPoint* at_build;  ///< pebble positions at the neighbour build; nullptr when out of date
     };
     template <class Law>
-    [[nodiscard]] static Pointers pointers(Particles& P, ContactList<Law>& C) noexcept {
-        const bool stored = P.unpassed >= 2;
-        return {P.bodies.x.data(), P.bodies.v.data(), stored ? P.du.data() : nullptr,
-                P.implicit ? nullptr : P.pebbles.x.data(), P.bodies.omega.data(), P.bodies.theta.data(),
-                stored ? P.dth.data() : nullptr, P.kick.data(), P.bodies.force.data(), P.bodies.torque.data(),
-                P.inverse.data(), P.bodies.radius.data(),
-                C.at_build.size() == P.pebble_count() ? C.at_build.data() : nullptr};
+    [[nodiscard]] Pointers pointers(Particles& P, ContactList<Law>& C) {
+        const std::size_t nb = P.bodies.size();
+        const bool stored = P.unpassed >= 2, store = P.unpassed >= 1;
+        x_.resize(nb); v_.resize(nb); omega_.resize(nb); theta_.resize(nb); kick_.resize(nb);
+        if (!P.implicit) px_.resize(P.pebbles.size());
+        if (store) {
+            du_.resize(nb);
+            dth_.resize(nb);
+        }
+        return {.x = P.bodies.x.data(), .v = P.bodies.v.data(), .du = stored ? P.du.data() : nullptr,
+                .omega = P.bodies.omega.data(), .theta = P.bodies.theta.data(),
+                .dth = stored ? P.dth.data() : nullptr, .xo = x_.data(), .vo = v_.data(),
+                .duo = store ? du_.data() : nullptr, .px = P.implicit ? nullptr : px_.data(),
+                .omegao = omega_.data(), .thetao = theta_.data(), .dtho = store ? dth_.data() : nullptr,
+                .last_dt = P.last_dt, .kick = kick_.data(), .force = P.bodies.force.data(),
+                .torque = P.bodies.torque.data(), .inverse = P.inverse.data(), .radius = P.bodies.radius.data(),
+                .at_build = C.at_build.size() == P.pebble_count() ? C.at_build.data() : nullptr};
+    }
+    /// After an update without a fault: its arrays become the particles' (and the old
+    /// ones the next update's).
+    void swap_in(Particles& P) noexcept {
+        P.bodies.x.swap(x_);
+        P.bodies.v.swap(v_);
+        P.bodies.omega.swap(omega_);
+        P.bodies.theta.swap(theta_);
+        P.kick.swap(kick_);
+        if (!P.implicit) P.pebbles.x.swap(px_);
+        if (P.unpassed >= 1) {
+            P.du.swap(du_);
+            P.dth.swap(dth_);
+        }
     }
 
-    /// Advances body b by dt; 0, or 1 for a non-finite state, 2 for a move longer than its
-    /// radius (the body's pebbles are then not updated). ed: damping work; d2: the largest
+    std::vector<Vec2> x_, v_, px_, du_;
+    std::vector<real> omega_, theta_, dth_;
+    std::vector<Kick> kick_;
+
+    /// Advances body b by dt into the update's arrays; 0, or 1 for a non-finite state, 2
+    /// for a move longer than its radius (the body's pebbles are then not updated). ed: damping work; d2: the largest
     /// squared pebble displacement since the neighbour build so far.
     static int advance(const Particles& P, const Pointers& h, const damping_params& damp, bool books, std::size_t b,
                        real dt, bool discs, real& ed, real& d2) noexcept {
@@ -142,8 +192,8 @@ private:
         }
         const Vec2 v = h.v[b] + dt * acc;
         const real w = h.omega[b] + dt * alpha;
-        h.v[b] = v;
-        h.omega[b] = w;
+        h.vo[b] = v;
+        h.omegao[b] = w;
         // the velocity at the next pass: half a step on with this step's acceleration
         h.kick[b] = Kick::of((0.5 * dt) * acc, 0.5 * dt * alpha);
         const Vec2 dx = dt * v;
@@ -151,11 +201,13 @@ private:
         const real th0 = h.theta[b];
         const Vec2 x = x0 + dx;
         const real th = th0 + dt * w;
-        h.x[b] = x;
-        h.theta[b] = th;
-        if (h.du) {
-            h.du[b] += dx;
-            h.dth[b] += dt * w;
+        h.xo[b] = x;
+        h.thetao[b] = th;
+        if (h.duo) {
+            const Vec2 du0 = h.du ? h.du[b] : Vec2(h.last_dt * h.v[b]);
+            const real dth0 = h.dth ? h.dth[b] : h.last_dt * h.omega[b];
+            h.duo[b] = du0 + dx;
+            h.dtho[b] = dth0 + dt * w;
         }
         // one test for all six: a NaN or an infinity anywhere makes the sum non-finite
         if (!std::isfinite(x.x() + x.y() + v.x() + v.y() + w + th)) return 1;

@@ -1,0 +1,216 @@
+// Reliability of dem::Domain (docs/reliability.md): each case provokes a fault and
+// checks the stop (type, message naming the offender) and the state after it.
+// Tags [dem][reliability].
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dfcouple/dem/domain.hpp"
+#include "fixtures.hpp"
+
+using namespace dfcouple;
+using dem::Domain;
+using dem::DomainOptions;
+using test::message_of;
+
+namespace {
+
+constexpr double R = 0.01, rho = 2600;
+const double qnan = std::numeric_limits<double>::quiet_NaN();
+const double pinf = std::numeric_limits<double>::infinity();
+
+/// The bytes of d's state file: positions, velocities, contacts with their history, wall
+/// loads, energy books, time and counters, all of it.
+template <class D>
+std::string state_bytes(const D& d, const std::string& name) {
+    const std::filesystem::path p = test::out_dir("reliability") / name;
+    d.save(p);
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// A settling pile: a box with a jittered lattice under gravity, contacts with shear history.
+Domain<> pile() {
+    Domain<> d(LinearContact::params{1e6, 5e5, 0.5, 0.1}, DomainOptions{.gravity = Vec2(0, -9.81)});
+    test::add_box(d, 12 * R, 20 * R);
+    test::add_lattice(d, 6, 6, R, rho, 7);
+    d.set_velocity(3, Vec2(0.05, 0));
+    d.compute_forces();
+    const double dt = 0.2 * d.critical_dt();
+    for (int k = 0; k < 3000; ++k) d.step(dt);
+    return d;
+}
+
+/// Where two state files first differ (npos: they are the same bytes).
+std::size_t first_difference(const std::string& a, const std::string& b) {
+    if (a == b) return std::string::npos;
+    std::size_t k = 0;
+    while (k < a.size() && k < b.size() && a[k] == b[k]) ++k;
+    return k;
+}
+
+}  // namespace
+
+TEST_CASE("non-finite velocities, spins and wall end velocities are refused where they are set", "[dem][reliability]") {
+    Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0});
+    d.add_disc(Vec2(0, 0), R, rho);
+    d.add_disc(Vec2(4 * R, 0), R, rho, Vec2(1, 0));
+    d.add_wall(Vec2(-1, -R), Vec2(1, -R));
+    const std::string before = state_bytes(d, "door_before.state");
+
+    CHECK(message_of<input_error>([&] { d.set_velocity(1, Vec2(qnan, 0)); }) ==
+          "dfcouple: dem::Domain::set_velocity body 1 velocity = (nan, 0): must be finite");
+    CHECK(message_of<input_error>([&] { d.set_spin(0, -pinf); }) ==
+          "dfcouple: dem::Domain::set_spin body 0 spin = -inf: must be finite");
+    CHECK(message_of<input_error>([&] { d.add_disc(Vec2(1, 1), R, rho, Vec2(0, pinf)); }) ==
+          "dfcouple: dem::Domain::add_disc body 2 velocity = (0, inf): must be finite");
+    CHECK(message_of<input_error>([&] { d.add_disc(Vec2(1, 1), R, rho, Vec2::Zero(), qnan); }) ==
+          "dfcouple: dem::Domain::add_disc body 2 spin = nan: must be finite");
+    WallKinematics k{Vec2(-1, -R), Vec2(1, -R), Vec2::Zero(), Vec2(0, qnan)};
+    CHECK(message_of<input_error>([&] { d.set_wall(0, k); }) ==
+          "dfcouple: dem::Domain::set_wall wall 0 end b velocity = (0, nan): must be finite");
+    k.vb = Vec2::Zero();
+    k.va = Vec2(pinf, 0);
+    CHECK(message_of<input_error>([&] { d.set_wall(0, k); }) ==
+          "dfcouple: dem::Domain::set_wall wall 0 end a velocity = (inf, 0): must be finite");
+    // nothing was applied: the same state, and the run goes on
+    CHECK(d.body_count() == 2);
+    CHECK(first_difference(state_bytes(d, "door_after.state"), before) == std::string::npos);
+    d.step(1e-5);
+    CHECK(d.step_count() == 1);
+}
+
+TEST_CASE("a safety factor above 1 is refused while the stable-step check is on", "[dem][reliability]") {
+    const LinearContact::params lp{1e5, 1e5, 0.5, 0};
+    CHECK(message_of<input_error>([&] { Domain<> d(lp, DomainOptions{.safety = 1.2}); }) ==
+          "dfcouple: DomainOptions.safety = 1.2: must be <= 1 while the stable-step check is on (a step above "
+          "critical_dt() is unstable); set DomainOptions.check_stable_step = false for a stability study");
+    Domain<> study(lp, DomainOptions{.safety = 1.2, .check_stable_step = false});  // a stability study
+    CHECK_THROWS_WITH(study.set_check_stable_step(true), Catch::Contains("DomainOptions.safety = 1.2"));
+    CHECK(!study.check_stable_step());
+    Domain<> fine(lp, DomainOptions{.safety = 1.0});
+    CHECK(fine.check_stable_step());
+}
+
+TEST_CASE("accessors taking a body, pebble or wall index check it", "[dem][reliability]") {
+    Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0});
+    d.add_disc(Vec2(0, 0), R, rho);
+    d.add_wall(Vec2(-1, -R), Vec2(1, -R));
+    CHECK_THROWS_AS(d.position(1), std::out_of_range);
+    CHECK_THROWS_AS(d.velocity(5), std::out_of_range);
+    CHECK_THROWS_AS(d.wall(1), std::out_of_range);
+    CHECK(message_of<input_error>([&] { (void)d.pebble_body(3); }) ==
+          "dfcouple: dem::Domain pebble = 3: must be < 1 (the count)");
+    CHECK(message_of<input_error>([&] { d.set_velocity(1, Vec2::Zero()); }) ==
+          "dfcouple: dem::Domain set_velocity body = 1: must be < 1 (the count)");
+    CHECK(message_of<input_error>([&] { d.set_wall(2, WallKinematics{}); }) ==
+          "dfcouple: dem::Domain wall = 2: must be < 1 (the count)");
+}
+
+TEST_CASE("a step refused by the stable-step check leaves the domain exactly as it was", "[dem][reliability]") {
+    Domain<> d = pile();
+    REQUIRE(d.contact_count() > 10);
+    const Domain<> copy = d;
+    const std::string before = state_bytes(copy, "stable_before.state");
+    const double crit = d.critical_dt();
+    const std::string msg = message_of<input_error>([&] { d.step(3 * crit); });
+    CHECK_THAT(msg, Catch::Contains("dem::Domain step dt = ") && Catch::Contains("exceeds the stable limit") &&
+                        Catch::Contains("limits it"));
+    CHECK(state_bytes(d, "stable_after.state") == before);  // every byte: bodies, contacts, springs, clock
+    CHECK(d.step_count() == copy.step_count());
+    CHECK(d.time() == copy.time());
+    // integrate() alone refuses the same way
+    CHECK_THROWS_AS(d.integrate(3 * crit), input_error);
+    CHECK(first_difference(state_bytes(d, "stable_after2.state"), before) == std::string::npos);
+    // lower dt and go on: the same run as one that never tried the large step
+    Domain<> twin = copy;
+    for (int k = 0; k < 20; ++k) {
+        d.step(0.2 * crit);
+        twin.step(0.2 * crit);
+    }
+    CHECK(first_difference(state_bytes(d, "stable_d.state"), state_bytes(twin, "stable_twin.state")) == std::string::npos);
+}
+
+TEST_CASE("a step whose update fails (a body moves too far) moves no body", "[dem][reliability]") {
+    Domain<> d = pile();
+    const double dt = 0.2 * d.critical_dt();
+    d.set_velocity(30, Vec2(0, 3 * R / dt));  // three radii in one step
+    Domain<> copy = d;
+    const std::string msg = message_of<instability_error>([&] { d.step(dt); });
+    CHECK_THAT(msg, Catch::Contains("body 30 moved") && Catch::Contains("more than its radius") &&
+                        Catch::Contains("the step was not applied"));
+    CHECK(d.step_count() == copy.step_count());
+    CHECK(d.time() == copy.time());
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        CHECK(d.position(b) == copy.position(b));
+        CHECK(d.velocity(b) == copy.velocity(b));
+        CHECK(d.spin(b) == copy.spin(b));
+        CHECK(d.angle(b) == copy.angle(b));
+    }
+    // what remains of the step is its force pass (the forces at these positions): the
+    // state is the copy's after the same pass
+    copy.compute_forces();
+    CHECK(first_difference(state_bytes(d, "moved_after.state"), state_bytes(copy, "moved_copy.state")) == std::string::npos);
+    // slow the body down and go on
+    d.set_velocity(30, Vec2::Zero());
+    copy.set_velocity(30, Vec2::Zero());
+    for (int k = 0; k < 10; ++k) {
+        d.step(dt);
+        copy.step(dt);
+    }
+    CHECK(d.step_count() == copy.step_count());
+    CHECK(first_difference(state_bytes(d, "moved_d.state"), state_bytes(copy, "moved_twin.state")) == std::string::npos);
+}
+
+TEST_CASE("a step that turns the state non-finite moves no body", "[dem][reliability]") {
+    // finite input whose update overflows: gravity 1e308 m/s^2 over a 10 s step
+    Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0},
+               DomainOptions{.gravity = Vec2(0, -1e308), .check_stable_step = false});
+    for (int k = 0; k < 5; ++k) d.add_disc(Vec2(10 * R * k, 0), R, rho);
+    d.step(1e-160);
+    const Domain<> copy = d;
+    const std::string msg = message_of<instability_error>([&] { d.step(10); });
+    CHECK_THAT(msg, Catch::Contains("body 0 has a non-finite state at step 1") &&
+                        Catch::Contains("the step was not applied"));
+    for (std::size_t b = 0; b < d.body_count(); ++b) {
+        CHECK(d.position(b) == copy.position(b));
+        CHECK(d.velocity(b) == copy.velocity(b));
+    }
+    CHECK(d.step_count() == 1);
+    CHECK(d.time() == copy.time());
+    d.step(1e-160);  // a step that fits goes on
+    CHECK(d.step_count() == 2);
+}
+
+TEST_CASE("a pebble through a wall is stopped at the pass after the move, naming pebble, body and wall",
+          "[dem][reliability]") {
+    Domain<> d(LinearContact::params{1.0, 0, 0, 0});  // far too soft to stop the disc
+    d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+    d.add_disc(Vec2(0, R + 1e-4), R, rho, Vec2(0, -1));
+    const double dt = 0.05 * R;
+    std::string msg;
+    std::size_t steps = 0;
+    Vec2 x = Vec2::Zero();
+    try {
+        for (int k = 0; k < 100; ++k) {
+            steps = d.step_count();
+            x = d.position(0);
+            d.step(dt);
+        }
+    } catch (const instability_error& e) {
+        msg = e.what();
+    }
+    CHECK_THAT(msg, Catch::Contains("pebble 0 of body 0 went through wall 0 (tunnelling)"));
+    // the failing step moved nothing and counted nothing: the body is where the step
+    // before left it (below the wall: that step's move is what the pass found)
+    CHECK(d.step_count() == steps);
+    CHECK(d.position(0) == x);
+    CHECK(d.position(0).y() < 0);
+}
