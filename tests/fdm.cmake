@@ -21,3 +21,5 @@ dfcouple_add_catch(NAME fdm.materials_own_step FILTER "[fdm][materials][own_step
 dfcouple_add_catch(NAME fdm.materials_state_init FILTER "[fdm][materials][state_init]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.materials_state FILTER "[fdm][materials][material_state]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.materials_bad_input FILTER "[fdm][materials][bad_materials]" LABELS fdm)
+# tests/test_reliability_fdm.cpp: provoked faults stop cleanly (docs/reliability.md).
+dfcouple_add_catch(NAME fdm.reliability FILTER "[fdm][reliability]" LABELS fdm)
