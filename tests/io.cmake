@@ -24,7 +24,9 @@ if(NOT _dfcouple_vtk_rc EQUAL 0)
     "-DDFCOUPLE_BUILD_TESTS=OFF.")
 endif()
 
-dfcouple_add_catch(NAME io.writers FILTER "[io]~[vtkfiles]" LABELS io)
+dfcouple_add_catch(NAME io.writers FILTER "[io]~[vtkfiles]~[reliability]" LABELS io)
+# tests/test_reliability_io.cpp: failed reads and writes name the path and the reason (docs/reliability.md).
+dfcouple_add_catch(NAME io.reliability FILTER "[io][reliability]" LABELS io)
 dfcouple_add_catch(NAME io.vtk_write FILTER "[vtkfiles]" LABELS io FIXTURES_SETUP vtkfiles)
 
 # The folder the [vtkfiles] case writes to: $DFCOUPLE_TEST_OUT/vtk.
