@@ -12,6 +12,8 @@
 #include <limits>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
 #include "fixtures.hpp"
@@ -111,25 +113,34 @@ TEST_CASE("fdm: a step refused by the stable-step check leaves the domain exactl
     CHECK((state_bytes(d, "fdm_stable_d.state") == state_bytes(twin, "fdm_stable_twin.state")));
 }
 
-TEST_CASE("fdm: a runaway step is stopped naming the node; the step is applied whole", "[fdm][reliability]") {
+TEST_CASE("fdm: a runaway step is stopped naming the node and leaves the domain as it was", "[fdm][reliability]") {
     fdm::Domain<> d = layer();
     d.set_check_stable_step(false);
-    const double dt = 3 * d.critical_dt();  // well above the true limit (about 2 critical_dt())
-    std::size_t before = 0;
+    const double dt = 3 * d.critical_dt();  // well above the true limit (about 1.3 critical_dt() here)
+    fdm::Domain<> copy = d;
     std::string msg;
     try {
         for (int k = 0; k < 100000; ++k) {
-            before = d.step_count();
+            copy = d;
             d.step(dt);
         }
     } catch (const instability_error& e) {
         msg = e.what();
     }
-    CHECK_THAT(msg, Catch::Contains("has velocity") && Catch::Contains("the runaway limit") &&
-                        Catch::Contains("the run is unstable (reduce dt)"));
-    CHECK_THAT(msg, Catch::Matches(".*: node [0-9]+ at \\(.*"));
-    CHECK(d.step_count() == before + 1);  // counted: every node and zone took the step
     std::printf("fdm runaway: %s\n", msg.c_str());
+    CHECK_THAT(msg, Catch::Contains("has velocity") && Catch::Contains("the runaway limit") &&
+                        Catch::Contains("the run is unstable (reduce dt); the step was not applied"));
+    CHECK_THAT(msg, Catch::Matches(".*: node [0-9]+ at \\(.*"));
+    CHECK_THAT(msg, Catch::StartsWith(fmt::format("dfcouple: fdm step {} ", copy.step_count() + 1)));
+    // every byte as before the failing step: velocities, displacements, stresses, states, clock
+    CHECK((state_bytes(d, "fdm_runaway_after.state") == state_bytes(copy, "fdm_runaway_copy.state")));
+    CHECK(d.step_count() == copy.step_count());
+    CHECK(d.unbalanced_force_ratio() == copy.unbalanced_force_ratio());
+    // lower dt and go on (the state the fast steps left is a wild one: damped steps at
+    // half the estimate calm it down)
+    d.set_velocity_limit(1e9);
+    for (int k = 0; k < 50; ++k) d.step(0.5 * d.critical_dt());
+    CHECK(d.step_count() == copy.step_count() + 50);
 }
 
 TEST_CASE("fdm: solve() reports a run that does not settle as not converged, with its last ratio",

@@ -390,7 +390,8 @@ public:
     /// One explicit step of dt (s). dt above critical_dt() is refused (input_error
     /// naming dt) unless set_check_stable_step(false); a runaway or non-finite nodal
     /// velocity throws instability_error naming the node; in large strain an inverted
-    /// zone throws instability_error naming the zone.
+    /// zone throws instability_error naming the zone. All or nothing: a step that throws
+    /// leaves the domain exactly as it was (integrator.hpp), so a caller may lower dt.
     void step(real dt) {
         if (!(std::isfinite(dt) && dt > 0)) fail_input("fdm::Domain::step dt", dt, "must be finite and > 0");
         if (!allow_unstable_ && dt > critical_dt_ * (1 + 1e-12))
@@ -669,6 +670,7 @@ private:
     template <bool Large>
     void step_impl(real dt) {
         const std::size_t nn = node_count(), nz = zone_count();
+        out_.size(nn, nz, Large);
         const StepArrays<state> a{.zones = corners_.zone_nodes.data(),
                                   .X = gx_.data(),
                                   .Y = gy_.data(),
@@ -676,6 +678,12 @@ private:
                                   .VY = v_.y.data(),
                                   .UX = u_.x.data(),
                                   .UY = u_.y.data(),
+                                  .XO = Large ? out_.gx.data() : nullptr,
+                                  .YO = Large ? out_.gy.data() : nullptr,
+                                  .VXO = out_.v.x.data(),
+                                  .VYO = out_.v.y.data(),
+                                  .UXO = out_.u.x.data(),
+                                  .UYO = out_.u.y.data(),
                                   .VPX = bc_.vp.x.data(),
                                   .VPY = bc_.vp.y.data(),
                                   .EX = bc_.fext.x.data(),
@@ -689,7 +697,9 @@ private:
                                   .CO = corners_.corner.data(),
                                   .S = stress_.data(),
                                   .ST = state_.data(),
-                                  .CF = cf_.data(),
+                                  .SO = out_.stress.data(),
+                                  .STO = out_.state.data(),
+                                  .CF = out_.cf.data(),
                                   .PART = partial_.data(),
                                   .nn = nn,
                                   .nz = nz,
@@ -708,26 +718,29 @@ private:
             o = explicit_step<Kernel, Large>(MaterialPerZone<Prepared>{prepared_.data(), mats_.zone_index().data()},
                                              damping_, a, dt, nt);
         }
+        // a step that fails is not applied (integrator.hpp): its results stay in out_
+        if (o.bad_zone != nz) {
+            const Quad& q = mesh_.zones()[o.bad_zone];
+            throw instability_error(fmt::format(
+                "dfcouple: fdm step {} (t = {} s): zone {} (nodes {}, {}, {}, {}) has inverted or collapsed in large "
+                "strain (a sub-zone triangle's area reached zero): the deformation is too large for the mesh; the "
+                "step was not applied",
+                steps_ + 1, time_ + dt, o.bad_zone, q[0], q[1], q[2], q[3]));
+        }
+        if (o.bad_node != nn) {
+            const std::size_t b = o.bad_node;
+            const real vx = out_.v.x[b], vy = out_.v.y[b], speed2 = vx * vx + vy * vy;
+            throw instability_error(fmt::format(
+                "dfcouple: fdm step {} (t = {} s, dt = {} s, critical_dt = {} s): node {} at ({}, {}) has velocity "
+                "({}, {}) m/s, {} the runaway limit {} m/s: the run is unstable (reduce dt); the step was not applied",
+                steps_ + 1, time_ + dt, dt, critical_dt_, b, x0_[b].x(), x0_[b].y(), vx, vy,
+                std::isfinite(speed2) ? "above" : "not finite, so not below", velocity_limit_));
+        }
+        out_.swap_in(v_, u_, gx_, gy_, stress_, state_, cf_, Large);
         ++steps_;
         time_ += dt;
         max_unbalanced_ = std::sqrt(o.max_unb2);
         ratio_ = fdm::unbalanced_ratio(max_unbalanced_, o.sum_applied, nn);
-        if (o.bad_zone != nz) {
-            const Quad& q = mesh_.zone(o.bad_zone);
-            throw instability_error(fmt::format(
-                "dfcouple: fdm step {} (t = {} s): zone {} (nodes {}, {}, {}, {}) has inverted or collapsed in large "
-                "strain (a sub-zone triangle's area reached zero): the deformation is too large for the mesh",
-                steps_, time_, o.bad_zone, q[0], q[1], q[2], q[3]));
-        }
-        if (o.bad_node != nn) {
-            const std::size_t b = o.bad_node;
-            const real speed2 = v_.x[b] * v_.x[b] + v_.y[b] * v_.y[b];
-            throw instability_error(fmt::format(
-                "dfcouple: fdm step {} (t = {} s, dt = {} s, critical_dt = {} s): node {} at ({}, {}) has velocity "
-                "({}, {}) m/s, {} the runaway limit {} m/s: the run is unstable (reduce dt)",
-                steps_, time_, dt, critical_dt_, b, x0_[b].x(), x0_[b].y(), v_.x[b], v_.y[b],
-                std::isfinite(speed2) ? "above" : "not finite, so not below", velocity_limit_));
-        }
     }
 
     /// The section of the state file: its version and the policy types it records.
@@ -761,6 +774,7 @@ private:
     std::vector<real> cf_;              // 8 per zone: corner forces (x, y) of corners a, b, c, d
     CornerLists corners_;               // node -> its corners' offsets into cf_; the zones' nodes, 32-bit
     std::vector<real> partial_;         // per block of node_sum_block nodes: sum of applied force magnitudes
+    StepBuffers<state> out_;            // what a step writes, swapped in when it succeeds (integrator.hpp)
     Vec2 g_ = Vec2::Zero();
     real cp_ = 0, critical_dt_ = 0, physical_critical_dt_ = 0, velocity_limit_ = 0;
     real ratio_ = 0, max_unbalanced_ = 0, time_ = 0, mass_scaling_dt_ = 0;

@@ -9,19 +9,31 @@
 // compiled with OpenMP and the domain is large enough); the results are bit-identical
 // for every thread count (the partials are minima, maxima and per-block sums).
 //
-// Owns: nothing but the loops. It writes through the StepArrays it is handed (the
-// nodal velocities, displacements, large-strain coordinates, triangle stresses and
-// states, corner forces and the per-block partial sums) and reads the rest; the clock,
-// the counters and the error messages stay with the domain.
+// Owns: nothing but the loops. It reads the state through the StepArrays it is handed
+// and writes the step's results (the nodal velocities, displacements, large-strain
+// coordinates, triangle stresses and states, corner forces) into their output arrays
+// (StepBuffers), and the per-block partial sums; the clock, the counters and the error
+// messages stay with the domain.
+//
+// All or nothing: the domain swaps the outputs in (O(1)) only when no zone inverted and
+// no node ran away, so a step that throws leaves the domain as it was, and a step that
+// succeeds costs no copy (the same loads and stores as an update in place: a zone's
+// stresses are read from the old arrays and written to the new; the memory of one more
+// set of those arrays). Checking first would need the step itself; a rollback, a copy
+// at every step.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 
+#include <utility>
+#include <vector>
+
 #include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/force_pass.hpp"
+#include "dfcouple/fdm/node_field.hpp"
 
 namespace dfcouple::fdm {
 
@@ -32,20 +44,56 @@ inline constexpr std::size_t node_sum_block = 1024;
 template <class State>
 struct StepArrays {
     const std::array<std::uint32_t, 4>* zones;  // the zones' nodes
-    real *X, *Y;                                // geometry coordinates (moved in large strain)
-    real *VX, *VY, *UX, *UY;                    // velocities, displacements
+    const real *X, *Y;                          // geometry coordinates (moved in large strain)
+    const real *VX, *VY, *UX, *UY;              // velocities, displacements
+    real *XO, *YO, *VXO, *VYO, *UXO, *UYO;      // their values after the step (XO, YO: large strain)
     const real *VPX, *VPY;                      // prescribed velocities
     const real *EX, *EY, *CX, *CY;              // external loads, coupling forces
     const real *M, *IM;                         // physical mass (gravity), 1 / inertial mass
     const unsigned char* FIX;                   // bit 0: x fixed, bit 1: y fixed
     const std::uint32_t *CB, *CO;               // corner lists (CornerLists::begin, corner)
-    SymTensor* S;                               // 4 per zone
-    State* ST;                                  // 4 per zone
-    real* CF;                                   // 8 per zone
+    const SymTensor* S;                         // 4 per zone
+    const State* ST;                            // 4 per zone
+    SymTensor* SO;                              // after the step
+    State* STO;
+    real* CF;                                   // 8 per zone: written
     real* PART;                                 // per block of node_sum_block nodes
     std::size_t nn, nz, nblocks;
     real gx, gy;    // gravity
     real vlim2;     // the runaway limit, squared
+};
+
+/// The arrays a step writes, swapped with the domain's when the step succeeds.
+template <class State>
+struct StepBuffers {
+    NodeField v, u;
+    std::vector<real> gx, gy;  // large strain only
+    std::vector<SymTensor> stress;
+    std::vector<State> state;
+    std::vector<real> cf;
+    void size(std::size_t nn, std::size_t nz, bool large) {
+        v.x.resize(nn); v.y.resize(nn); u.x.resize(nn); u.y.resize(nn);
+        if (large) {
+            gx.resize(nn);
+            gy.resize(nn);
+        }
+        stress.resize(4 * nz);
+        state.resize(4 * nz);
+        cf.resize(8 * nz);
+    }
+    /// The step's results become the domain's (and the old arrays the next step's).
+    void swap_in(NodeField& v_, NodeField& u_, std::vector<real>& gx_, std::vector<real>& gy_,
+                 std::vector<SymTensor>& stress_, std::vector<State>& state_, std::vector<real>& cf_, bool large) noexcept {
+        std::swap(v, v_);
+        std::swap(u, u_);
+        if (large) {
+            gx.swap(gx_);
+            gy.swap(gy_);
+        }
+        stress.swap(stress_);
+        state.swap(state_);
+        cf.swap(cf_);
+    }
 };
 
 /// What a step found: the squared largest unbalanced force, the sum of the applied
@@ -87,12 +135,18 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
         const Damping damp = damping;
         const std::size_t nn = a.nn, nz = a.nz, nblocks = a.nblocks;
         const std::array<std::uint32_t, 4>* const zones = a.zones;
-        real* const X = a.X;
-        real* const Y = a.Y;
-        real* const VX = a.VX;
-        real* const VY = a.VY;
-        real* const UX = a.UX;
-        real* const UY = a.UY;
+        const real* const X = a.X;
+        const real* const Y = a.Y;
+        const real* const VX = a.VX;
+        const real* const VY = a.VY;
+        const real* const UX = a.UX;
+        const real* const UY = a.UY;
+        real* const XO = a.XO;
+        real* const YO = a.YO;
+        real* const VXO = a.VXO;
+        real* const VYO = a.VYO;
+        real* const UXO = a.UXO;
+        real* const UYO = a.UYO;
         const real* const VPX = a.VPX;
         const real* const VPY = a.VPY;
         const real* const EX = a.EX;
@@ -104,17 +158,26 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
         const unsigned char* const FIX = a.FIX;
         const std::uint32_t* const CB = a.CB;
         const std::uint32_t* const CO = a.CO;
-        SymTensor* const S = a.S;
-        State* const ST = a.ST;
+        const SymTensor* const S = a.S;
+        const State* const ST = a.ST;
+        SymTensor* const SO = a.SO;
+        State* const STO = a.STO;
         real* const CF = a.CF;
         real* const PART = a.PART;
         const real gx = a.gx, gy = a.gy, vlim2 = a.vlim2;
         std::size_t bad_zone = o.bad_zone, bad_node = o.bad_node;
         real max_unb2 = o.max_unb2;
         const parallel::Range zr = team.chunk(nz);
-        for (std::size_t z = zr.begin; z < zr.end; ++z)
-            if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, S + 4 * z, ST + 4 * z, CF + 8 * z, dt))
+        for (std::size_t z = zr.begin; z < zr.end; ++z) {
+            SymTensor* const s = SO + 4 * z;
+            State* const st = STO + 4 * z;
+            for (std::size_t t = 0; t < 4; ++t) {  // the kernel updates them in place: the old ones stay
+                s[t] = S[4 * z + t];
+                st[t] = ST[4 * z + t];
+            }
+            if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, s, st, CF + 8 * z, dt))
                 bad_zone = std::min(bad_zone, z);
+        }
         team.barrier();  // every zone's corner forces before a node gathers them
         const parallel::Range br = team.chunk(nblocks);
         for (std::size_t b = br.begin; b < br.end; ++b) {
@@ -146,13 +209,13 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
                 }
                 max_unb2 = std::max(max_unb2, ux * ux + uy * uy);
                 if (!(vx * vx + vy * vy <= vlim2)) bad_node = std::min(bad_node, i);
-                VX[i] = vx;
-                VY[i] = vy;
-                UX[i] += dt * vx;
-                UY[i] += dt * vy;
+                VXO[i] = vx;
+                VYO[i] = vy;
+                UXO[i] = UX[i] + dt * vx;
+                UYO[i] = UY[i] + dt * vy;
                 if constexpr (Large) {
-                    X[i] += dt * vx;
-                    Y[i] += dt * vy;
+                    XO[i] = X[i] + dt * vx;
+                    YO[i] = Y[i] + dt * vy;
                 }
             }
             PART[b] = sum;
