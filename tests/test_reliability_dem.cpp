@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,9 @@
 #include <vector>
 
 #include "dfcouple/dem/domain.hpp"
+#include "dfcouple/fdm/domain.hpp"
+#include "dfcouple/scenes/block_on_layer.hpp"
+#include "dfcouple/scenes/scene.hpp"
 #include "fixtures.hpp"
 
 using namespace dfcouple;
@@ -121,6 +125,7 @@ TEST_CASE("a step refused by the stable-step check leaves the domain exactly as 
     const std::string before = state_bytes(copy, "stable_before.state");
     const double crit = d.critical_dt();
     const std::string msg = message_of<input_error>([&] { d.step(3 * crit); });
+    std::printf("[dem][reliability] stable-step refusal: %s\n", msg.c_str());
     CHECK_THAT(msg, Catch::Contains("dem::Domain step dt = ") && Catch::Contains("exceeds the stable limit") &&
                         Catch::Contains("limits it"));
     CHECK(state_bytes(d, "stable_after.state") == before);  // every byte: bodies, contacts, springs, clock
@@ -144,6 +149,7 @@ TEST_CASE("a step whose update fails (a body moves too far) moves no body", "[de
     d.set_velocity(30, Vec2(0, 3 * R / dt));  // three radii in one step
     Domain<> copy = d;
     const std::string msg = message_of<instability_error>([&] { d.step(dt); });
+    std::printf("[dem][reliability] moved too far: %s\n", msg.c_str());
     CHECK_THAT(msg, Catch::Contains("body 30 moved") && Catch::Contains("more than its radius") &&
                         Catch::Contains("the step was not applied"));
     CHECK(d.step_count() == copy.step_count());
@@ -177,6 +183,7 @@ TEST_CASE("a step that turns the state non-finite moves no body", "[dem][reliabi
     d.step(1e-160);
     const Domain<> copy = d;
     const std::string msg = message_of<instability_error>([&] { d.step(10); });
+    std::printf("[dem][reliability] non-finite: %s\n", msg.c_str());
     CHECK_THAT(msg, Catch::Contains("body 0 has a non-finite state at step 1") &&
                         Catch::Contains("the step was not applied"));
     for (std::size_t b = 0; b < d.body_count(); ++b) {
@@ -207,10 +214,41 @@ TEST_CASE("a pebble through a wall is stopped at the pass after the move, naming
     } catch (const instability_error& e) {
         msg = e.what();
     }
+    std::printf("[dem][reliability] tunnelling: %s\n", msg.c_str());
     CHECK_THAT(msg, Catch::Contains("pebble 0 of body 0 went through wall 0 (tunnelling)"));
     // the failing step moved nothing and counted nothing: the body is where the step
     // before left it (below the wall: that step's move is what the pass found)
     CHECK(d.step_count() == steps);
     CHECK(d.position(0) == x);
     CHECK(d.position(0).y() < 0);
+}
+
+TEST_CASE("run_to_equilibrium reports a coupled run that has not settled as not converged, with its last ratios",
+          "[dem][reliability]") {
+    // discs dropped on a small elastic layer, every stable-step check off, steps of 1.2 x
+    // the coupled stable window: the run is stopped by max_steps before it settles
+    using Grains = dem::Domain<LinearContact, dem::LocalDamping>;
+    using Soil = fdm::Domain<fdm::Elastic>;
+    Soil soil = scenes::make_layer<Soil>({.width = 0.4, .depth = 0.2, .zones_x = 8, .zones_y = 4},
+                                         {.E = 10e6, .nu = 0.3}, 2000.0);
+    Grains grains(LinearContact::params{1e6, 5e5, 0.5, 0}, DomainOptions{.gravity = Vec2(0, -9.81), .safety = 1.2,
+                                                                         .check_stable_step = false},
+                  dem::LocalDamping{0.7});
+    for (const Vec2& x : scenes::hex_pack({0.1, 0.012}, {0.3, 0.06}, 0.01)) grains.add_disc(x, 0.01, 2650);
+    scenes::Scene<Grains, Soil> s(std::move(soil), std::move(grains), PlaneSlice{}, ShapeFunctionSplit{},
+                                  {.coupler = {.substeps = 1, .check_stable_step = false}});
+    (void)s.couple("top", LinearContact::params{1e6, 5e5, 0.5, 0}, scenes::ParticleSide::right_of_edges(),
+                   {.friction = 0.5});
+    s.soil().set_check_stable_step(false);
+    const double dt = 1.2 * s.stable_step().window;
+    const scenes::EquilibriumResult r = s.run_to_equilibrium({.ratio = 1e-6, .max_steps = 60, .check_every = 7, .dt = dt});
+    std::printf("[dem][reliability] run_to_equilibrium at 1.2 x the window: %zu steps, DEM ratio %.3e, FDM ratio %.3e, "
+                "converged %d, DEM kinetic energy %.3e J/m\n",
+                r.steps, r.dem_ratio, r.fdm_ratio, int(r.converged), s.dem().kinetic_energy());
+    CHECK(!r.converged);
+    CHECK(r.steps == 60);
+    // the ratios are those of the last step, not of the last check
+    CHECK(r.dem_ratio == s.dem().unbalanced_force_ratio());
+    CHECK(r.fdm_ratio == s.soil().unbalanced_force_ratio());
+    CHECK((r.dem_ratio > 1e-6 || r.fdm_ratio > 1e-6));
 }
