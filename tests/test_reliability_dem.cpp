@@ -175,6 +175,24 @@ TEST_CASE("a step whose update fails (a body moves too far) moves no body", "[de
     CHECK(first_difference(state_bytes(d, "moved_d.state"), state_bytes(copy, "moved_twin.state")) == std::string::npos);
 }
 
+TEST_CASE("a refused update leaves the damping books as they were", "[dem][reliability]") {
+    dem::Domain<LinearContact, dem::LocalDamping> d(LinearContact::params{1e6, 5e5, 0.5, 0},
+                                                    DomainOptions{.gravity = Vec2(0, -9.81)}, dem::LocalDamping{0.7});
+    d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+    for (int k = 0; k < 6; ++k) d.add_disc(Vec2(3 * R * k, R * 0.99), R, rho, Vec2(0.1, 0));
+    d.compute_forces();
+    const double dt = 0.2 * d.critical_dt();
+    for (int k = 0; k < 50; ++k) d.step(dt);
+    REQUIRE(d.energy_accounts().local_damping > 0);
+    d.set_velocity(4, Vec2(5 * R / dt, 0));
+    auto copy = d;
+    CHECK_THROWS_WITH(d.step(dt), Catch::Contains("body 4 moved"));
+    copy.compute_forces();
+    CHECK(d.energy_accounts().local_damping == copy.energy_accounts().local_damping);
+    CHECK(first_difference(state_bytes(d, "damped_after.state"), state_bytes(copy, "damped_copy.state")) ==
+          std::string::npos);
+}
+
 TEST_CASE("a step that turns the state non-finite moves no body", "[dem][reliability]") {
     // finite input whose update overflows: gravity 1e308 m/s^2 over a 10 s step
     Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0},

@@ -113,8 +113,31 @@ TEST_CASE("fdm: a step refused by the stable-step check leaves the domain exactl
     CHECK((state_bytes(d, "fdm_stable_d.state") == state_bytes(twin, "fdm_stable_twin.state")));
 }
 
-TEST_CASE("fdm: a runaway step is stopped naming the node and leaves the domain as it was", "[fdm][reliability]") {
+TEST_CASE("fdm: a runaway step is stopped naming the node; in place it is applied and counted",
+          "[fdm][reliability]") {
     fdm::Domain<> d = layer();
+    REQUIRE(!d.atomic_steps());
+    d.set_check_stable_step(false);
+    const double dt = 3 * d.critical_dt();
+    std::size_t before = 0;
+    std::string msg;
+    try {
+        for (int k = 0; k < 100000; ++k) {
+            before = d.step_count();
+            d.step(dt);
+        }
+    } catch (const instability_error& e) {
+        msg = e.what();
+    }
+    CHECK_THAT(msg, Catch::StartsWith(fmt::format("dfcouple: fdm step {} ", before + 1)) &&
+                        Catch::EndsWith("the run is unstable (reduce dt); the step was applied"));
+    CHECK(d.step_count() == before + 1);
+}
+
+TEST_CASE("fdm: with atomic steps a runaway step is stopped naming the node and leaves the domain as it was",
+          "[fdm][reliability]") {
+    fdm::Domain<> d = layer();
+    d.set_atomic_steps(true);
     d.set_check_stable_step(false);
     const double dt = 3 * d.critical_dt();  // well above the true limit (about 1.3 critical_dt() here)
     fdm::Domain<> copy = d;

@@ -87,11 +87,11 @@ public:
                     t.why = s.why;
                 }
             });
-        E.local_damping = total.damping;
         const real moved2 = total.moved2;  // largest squared pebble displacement since the neighbour build
         const std::size_t bad = total.bad;
         const int why = total.why;
-        if (bad < nb) return {bad, static_cast<BodyFault>(why), v_[bad]};  // nothing swapped in: P as it was
+        if (bad < nb) return {bad, static_cast<BodyFault>(why), v_[bad]};  // nothing swapped in: P, E as they were
+        E.local_damping = total.damping;
         swap_in(P);
         P.unpassed = std::min(P.unpassed + 1, 2);
         C.max_moved2 = h.at_build ? moved2 : std::numeric_limits<real>::infinity();

@@ -73,6 +73,7 @@
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/boundary.hpp"
 #include "dfcouple/fdm/boundary_conditions.hpp"
+#include "dfcouple/fdm/checks.hpp"
 #include "dfcouple/fdm/damping.hpp"
 #include "dfcouple/fdm/diagnostics.hpp"
 #include "dfcouple/fdm/discretization.hpp"
@@ -169,7 +170,7 @@ public:
     }
     void prescribe_node_velocity(std::size_t i, const Vec2& v, Fix f) {
         require_index("fdm::Domain::prescribe_node_velocity node", i, node_count());
-        check_finite_vector("fdm::Domain::prescribe_node_velocity node", i, "velocity", v);
+        checks::finite_vector("fdm::Domain::prescribe_node_velocity node", i, "velocity", v);
         bc_.prescribe(i, v, f, v_);
     }
     /// Frees the given components of a node group again (except u_r on the axis).
@@ -185,7 +186,7 @@ public:
     /// Adds a constant force (N, or N/rad) to node i.
     void add_node_force(std::size_t i, const Vec2& f) {
         require_index("fdm::Domain::add_node_force node", i, node_count());
-        check_finite_vector("fdm::Domain::add_node_force node", i, "force", f);
+        checks::finite_vector("fdm::Domain::add_node_force node", i, "force", f);
         bc_.add_node_force(i, f);
     }
     /// Removes all edge and node loads (not gravity, not coupling forces).
@@ -223,6 +224,17 @@ public:
     /// dem::Domain and the coupler's options.
     void set_check_stable_step(bool check) noexcept { allow_unstable_ = !check; }
     [[nodiscard]] bool check_stable_step() const noexcept { return !allow_unstable_; }
+    /// true: a step that finds a runaway node or an inverted zone leaves the domain exactly
+    /// as it was (the step writes into a second set of arrays, swapped in when it
+    /// succeeds: integrator.hpp), so a caller can catch, lower dt and go on. It costs one
+    /// more set of the arrays a step writes and, on a mesh larger than the caches, about
+    /// 9 % per step (40 000 zones, one thread: 78 -> 85 ns a zone); false (default): the
+    /// step is applied in place. Kept by restore(); not part of the state file.
+    void set_atomic_steps(bool on) {
+        atomic_steps_ = on;
+        if (!on) out_ = {};
+    }
+    [[nodiscard]] bool atomic_steps() const noexcept { return atomic_steps_; }
 
     // --- materials (materials.hpp) -------------------------------------------------
     /// Adds a material (params checked by Constitutive::validate, density in kg/m^3
@@ -369,7 +381,7 @@ public:
     /// force while mass scaling is on is a state_error (a coupled run needs real masses).
     void set_coupling_force(std::size_t i, const Vec2& f) {
         require_index("fdm coupling force node", i, node_count());
-        check_finite_vector("fdm::Domain::set_coupling_force node", i, "force", f);
+        checks::finite_vector("fdm::Domain::set_coupling_force node", i, "force", f);
         if (mass_scaled() && (f.x() != 0 || f.y() != 0))
             throw state_error(fmt::format(
                 "dfcouple: fdm::Domain::set_coupling_force(node {}): mass scaling is on; a coupled run needs the "
@@ -390,8 +402,9 @@ public:
     /// One explicit step of dt (s). dt above critical_dt() is refused (input_error
     /// naming dt) unless set_check_stable_step(false); a runaway or non-finite nodal
     /// velocity throws instability_error naming the node; in large strain an inverted
-    /// zone throws instability_error naming the zone. All or nothing: a step that throws
-    /// leaves the domain exactly as it was (integrator.hpp), so a caller may lower dt.
+    /// zone throws instability_error naming the zone. A refused dt changes nothing; after
+    /// a runaway or an inversion the step has been applied (and counted), unless
+    /// set_atomic_steps(true).
     void step(real dt) {
         if (!(std::isfinite(dt) && dt > 0)) fail_input("fdm::Domain::step dt", dt, "must be finite and > 0");
         if (!allow_unstable_ && dt > critical_dt_ * (1 + 1e-12))
@@ -593,7 +606,7 @@ public:
     /// their prescribed value.
     void set_node_velocity(std::size_t i, const Vec2& v) {
         require_index("fdm node", i, node_count());
-        check_finite_vector("fdm::Domain::set_node_velocity node", i, "velocity", v);
+        checks::finite_vector("fdm::Domain::set_node_velocity node", i, "velocity", v);
         for (int c = 0; c < 2; ++c) v_.c(c)[i] = bc_.is_fixed(i, c) ? bc_.vp.c(c)[i] : v[c];
     }
     /// The thread count a step uses (parallel::threads: 1 without OpenMP, below
@@ -601,24 +614,8 @@ public:
     [[nodiscard]] int threads() const noexcept { return parallel::threads(zone_count(), parallel_zones); }
 
 private:
-    /// i < node_count(), else an input_error naming i and the count (the message is
-    /// formatted only then: the coupler reads interface nodes at every step).
-    void check_node(const char* what, std::size_t i) const {
-        if (i >= node_count()) [[unlikely]]
-            require_index(what, i, node_count());
-    }
-    void check_triangle(const char* what, std::size_t z, int t) const {
-        if (z >= zone_count()) [[unlikely]]
-            require_index(fmt::format("{} zone", what), z, zone_count());
-        if (t < 0 || t > 3) [[unlikely]]
-            fail_input(fmt::format("{} triangle of zone {}", what, z), t, "must be 0..3");
-    }
-    /// A vector set on node i must be finite: input_error "<what> i <field> = (x, y)".
-    static void check_finite_vector(const char* what, std::size_t i, const char* field, const Vec2& v) {
-        if (std::isfinite(v.x()) && std::isfinite(v.y())) [[likely]]
-            return;
-        fail_input(fmt::format("{} {} {}", what, i, field), fmt::format("({}, {})", v.x(), v.y()), "must be finite");
-    }
+    void check_node(const char* what, std::size_t i) const { checks::index(what, i, node_count()); }
+    void check_triangle(const char* what, std::size_t z, int t) const { checks::triangle(what, z, t, zone_count()); }
 
     /// Adds node i's corner forces of the last step to (fx, fy) and their magnitudes per
     /// component to (ax, ay), in ascending zone order.
@@ -670,7 +667,8 @@ private:
     template <bool Large>
     void step_impl(real dt) {
         const std::size_t nn = node_count(), nz = zone_count();
-        out_.size(nn, nz, Large);
+        const bool atomic = atomic_steps_;
+        if (atomic) out_.size(nn, nz, Large);
         const StepArrays<state> a{.zones = corners_.zone_nodes.data(),
                                   .X = gx_.data(),
                                   .Y = gy_.data(),
@@ -678,12 +676,12 @@ private:
                                   .VY = v_.y.data(),
                                   .UX = u_.x.data(),
                                   .UY = u_.y.data(),
-                                  .XO = Large ? out_.gx.data() : nullptr,
-                                  .YO = Large ? out_.gy.data() : nullptr,
-                                  .VXO = out_.v.x.data(),
-                                  .VYO = out_.v.y.data(),
-                                  .UXO = out_.u.x.data(),
-                                  .UYO = out_.u.y.data(),
+                                  .XO = Large ? (atomic ? out_.gx : gx_).data() : nullptr,
+                                  .YO = Large ? (atomic ? out_.gy : gy_).data() : nullptr,
+                                  .VXO = (atomic ? out_.v : v_).x.data(),
+                                  .VYO = (atomic ? out_.v : v_).y.data(),
+                                  .UXO = (atomic ? out_.u : u_).x.data(),
+                                  .UYO = (atomic ? out_.u : u_).y.data(),
                                   .VPX = bc_.vp.x.data(),
                                   .VPY = bc_.vp.y.data(),
                                   .EX = bc_.fext.x.data(),
@@ -697,9 +695,9 @@ private:
                                   .CO = corners_.corner.data(),
                                   .S = stress_.data(),
                                   .ST = state_.data(),
-                                  .SO = out_.stress.data(),
-                                  .STO = out_.state.data(),
-                                  .CF = out_.cf.data(),
+                                  .SO = (atomic ? out_.stress : stress_).data(),
+                                  .STO = (atomic ? out_.state : state_).data(),
+                                  .CF = (atomic ? out_.cf : cf_).data(),
                                   .PART = partial_.data(),
                                   .nn = nn,
                                   .nz = nz,
@@ -718,29 +716,39 @@ private:
             o = explicit_step<Kernel, Large>(MaterialPerZone<Prepared>{prepared_.data(), mats_.zone_index().data()},
                                              damping_, a, dt, nt);
         }
-        // a step that fails is not applied (integrator.hpp): its results stay in out_
-        if (o.bad_zone != nz) {
-            const Quad& q = mesh_.zones()[o.bad_zone];
-            throw instability_error(fmt::format(
-                "dfcouple: fdm step {} (t = {} s): zone {} (nodes {}, {}, {}, {}) has inverted or collapsed in large "
-                "strain (a sub-zone triangle's area reached zero): the deformation is too large for the mesh; the "
-                "step was not applied",
-                steps_ + 1, time_ + dt, o.bad_zone, q[0], q[1], q[2], q[3]));
+        if (atomic) {
+            // a step that fails is not applied (integrator.hpp): its results stay in out_
+            if (o.bad_zone != nz || o.bad_node != nn) throw_step_fault(o, dt, atomic);
+            out_.swap_in(v_, u_, gx_, gy_, stress_, state_, cf_, Large);
         }
-        if (o.bad_node != nn) {
-            const std::size_t b = o.bad_node;
-            const real vx = out_.v.x[b], vy = out_.v.y[b], speed2 = vx * vx + vy * vy;
-            throw instability_error(fmt::format(
-                "dfcouple: fdm step {} (t = {} s, dt = {} s, critical_dt = {} s): node {} at ({}, {}) has velocity "
-                "({}, {}) m/s, {} the runaway limit {} m/s: the run is unstable (reduce dt); the step was not applied",
-                steps_ + 1, time_ + dt, dt, critical_dt_, b, x0_[b].x(), x0_[b].y(), vx, vy,
-                std::isfinite(speed2) ? "above" : "not finite, so not below", velocity_limit_));
-        }
-        out_.swap_in(v_, u_, gx_, gy_, stress_, state_, cf_, Large);
         ++steps_;
         time_ += dt;
         max_unbalanced_ = std::sqrt(o.max_unb2);
         ratio_ = fdm::unbalanced_ratio(max_unbalanced_, o.sum_applied, nn);
+        if (o.bad_zone != nz || o.bad_node != nn) throw_step_fault(o, dt, atomic);
+    }
+
+    /// The instability_error of a step that found an inverted zone or a runaway node;
+    /// `atomic`: the step was not applied (its results are in out_), else it was.
+    [[noreturn]] void throw_step_fault(const StepOutcome& o, real dt, bool atomic) const {
+        const std::size_t step = atomic ? steps_ + 1 : steps_;
+        const real t = atomic ? time_ + dt : time_;
+        const char* applied = atomic ? "the step was not applied" : "the step was applied";
+        if (o.bad_zone != zone_count()) {
+            const Quad& q = mesh_.zones()[o.bad_zone];
+            throw instability_error(fmt::format(
+                "dfcouple: fdm step {} (t = {} s): zone {} (nodes {}, {}, {}, {}) has inverted or collapsed in large "
+                "strain (a sub-zone triangle's area reached zero): the deformation is too large for the mesh; {}",
+                step, t, o.bad_zone, q[0], q[1], q[2], q[3], applied));
+        }
+        const std::size_t b = o.bad_node;
+        const NodeField& v = atomic ? out_.v : v_;
+        const real vx = v.x[b], vy = v.y[b], speed2 = vx * vx + vy * vy;
+        throw instability_error(fmt::format(
+            "dfcouple: fdm step {} (t = {} s, dt = {} s, critical_dt = {} s): node {} at ({}, {}) has velocity "
+            "({}, {}) m/s, {} the runaway limit {} m/s: the run is unstable (reduce dt); {}",
+            step, t, dt, critical_dt_, b, x0_[b].x(), x0_[b].y(), vx, vy,
+            std::isfinite(speed2) ? "above" : "not finite, so not below", velocity_limit_, applied));
     }
 
     /// The section of the state file: its version and the policy types it records.
@@ -774,7 +782,8 @@ private:
     std::vector<real> cf_;              // 8 per zone: corner forces (x, y) of corners a, b, c, d
     CornerLists corners_;               // node -> its corners' offsets into cf_; the zones' nodes, 32-bit
     std::vector<real> partial_;         // per block of node_sum_block nodes: sum of applied force magnitudes
-    StepBuffers<state> out_;            // what a step writes, swapped in when it succeeds (integrator.hpp)
+    StepBuffers<state> out_;            // with atomic steps: what a step writes, swapped in when it succeeds
+    bool atomic_steps_ = false;         // set_atomic_steps; a mode of this object, not of the state file
     Vec2 g_ = Vec2::Zero();
     real cp_ = 0, critical_dt_ = 0, physical_critical_dt_ = 0, velocity_limit_ = 0;
     real ratio_ = 0, max_unbalanced_ = 0, time_ = 0, mass_scaling_dt_ = 0;

@@ -15,12 +15,12 @@
 // (StepBuffers), and the per-block partial sums; the clock, the counters and the error
 // messages stay with the domain.
 //
-// All or nothing: the domain swaps the outputs in (O(1)) only when no zone inverted and
-// no node ran away, so a step that throws leaves the domain as it was, and a step that
-// succeeds costs no copy (the same loads and stores as an update in place: a zone's
-// stresses are read from the old arrays and written to the new; the memory of one more
-// set of those arrays). Checking first would need the step itself; a rollback, a copy
-// at every step.
+// The outputs are the inputs (an update in place) or, with the domain's atomic steps,
+// StepBuffers, which the domain swaps in (O(1)) only when no zone inverted and no node
+// ran away: a step that throws then leaves the domain as it was. Checking first would
+// need the step itself, a rollback a copy at every step; the second set of arrays costs
+// no copy but the memory and, on a mesh larger than the caches, the traffic of writing
+// elsewhere (about 9 % a step at 40 000 zones), so it is the caller's choice.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -171,10 +171,11 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
         for (std::size_t z = zr.begin; z < zr.end; ++z) {
             SymTensor* const s = SO + 4 * z;
             State* const st = STO + 4 * z;
-            for (std::size_t t = 0; t < 4; ++t) {  // the kernel updates them in place: the old ones stay
-                s[t] = S[4 * z + t];
-                st[t] = ST[4 * z + t];
-            }
+            if (s != S + 4 * z)  // atomic steps: the kernel updates its copy, the old ones stay
+                for (std::size_t t = 0; t < 4; ++t) {
+                    s[t] = S[4 * z + t];
+                    st[t] = ST[4 * z + t];
+                }
             if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, s, st, CF + 8 * z, dt))
                 bad_zone = std::min(bad_zone, z);
         }
