@@ -228,7 +228,7 @@ public:
     /// as it was (the step writes into a second set of arrays, swapped in when it
     /// succeeds: integrator.hpp), so a caller can catch, lower dt and go on. It costs one
     /// more set of the arrays a step writes and, on a mesh larger than the caches, about
-    /// 9 % per step (40 000 zones, one thread: 78 -> 85 ns a zone); false (default): the
+    /// 8 % per step (40 000 zones, one thread: 78 -> 85 ns a zone); false (default): the
     /// step is applied in place. Kept by restore(); not part of the state file.
     void set_atomic_steps(bool on) {
         atomic_steps_ = on;

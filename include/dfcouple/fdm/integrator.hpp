@@ -20,7 +20,7 @@
 // ran away: a step that throws then leaves the domain as it was. Checking first would
 // need the step itself, a rollback a copy at every step; the second set of arrays costs
 // no copy but the memory and, on a mesh larger than the caches, the traffic of writing
-// elsewhere (about 9 % a step at 40 000 zones), so it is the caller's choice.
+// elsewhere (about 8 % a step at 40 000 zones), so it is the caller's choice.
 #include <algorithm>
 #include <array>
 #include <cmath>
