@@ -18,3 +18,5 @@ dfcouple_add_catch(NAME dem.dense_energy FILTER "[dem][dense]~[slow]" LABELS dem
 dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" LABELS dem slow)
 # tests/test_dem_grouping.cpp: touching discs grouped into clumps (dem/grouping.hpp).
 dfcouple_add_catch(NAME dem.grouping FILTER "[dem][grouping]" LABELS dem)
+# tests/test_reliability_dem.cpp: provoked faults stop cleanly (docs/reliability.md).
+dfcouple_add_catch(NAME dem.reliability FILTER "[dem][reliability]" LABELS dem)
