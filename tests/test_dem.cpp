@@ -622,7 +622,9 @@ TEST_CASE("the first disc that moves too far or turns non-finite in a step is th
     {
         Domain<> d = row();
         d.step(dt);
-        d.set_spin(1777, std::numeric_limits<double>::infinity());
+        // a finite velocity whose sum with the others overflows (a non-finite spin is
+        // refused where it is set)
+        d.set_velocity(1777, Vec2(1.7e308, 1.7e308));
         CHECK_THROWS_WITH(d.step(dt), Catch::Contains("body 1777 has a non-finite state"));
     }
 }
