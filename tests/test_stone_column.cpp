@@ -1,5 +1,5 @@
 // The stone column cell (scenes/stone_column.hpp), coarse: a short cell (100 mm of clay,
-// 10 mm zones, about 300 discs) installed for a few hundred steps and loaded for a few
+// 10 mm zones, about 300 discs grouped into clumps of 2-3 pebbles) installed for a few hundred steps and loaded for a few
 // hundred more. Checks: force, moment and power balance of the interface at every
 // exchange (1e-12); a checkpoint restored into a fresh cell continues bit-identically
 // (every position, velocity, force and stress the same bits); a restart file of
@@ -71,7 +71,8 @@ TEST_CASE("stone column: coarse run, balances at every exchange and a bit-identi
     cell.scene().coupler().set_exchange_observer(std::ref(balance));
     const scenes::EquilibriumResult r = cell.install(1e-3, 300);
     CHECK(r.steps <= 300);
-    CHECK(cell.scene().dem().body_count() > 200);
+    CHECK(cell.scene().dem().pebble_count() > 200);
+    CHECK(cell.scene().dem().body_count() < cell.scene().dem().pebble_count() / 2);  // clumps of 2-3 pebbles
     for (int i = 0; i < 150; ++i) cell.advance();
     cell.save(dir / "at150.state");
     const real s150 = cell.settlement();

@@ -85,7 +85,7 @@ struct StoneColumnSpec {
     real interface_friction = 0.5;                    ///< particle-clay (not in the seed)
     real d_min = 2.5e-3, d_max = 3.0e-3;              ///< particle diameters (m), uniform
     real grain_density = 2650;                        ///< kg/m^3
-    real porosity = 0.17;                             ///< of the installed column (2D): dense, so it starts jammed
+    real porosity = 0.20;                             ///< of the disc packing the grains are made from (2D)
     real slice_thickness = 0.040;                     ///< t (m)
     real gravity = 9.81;
     // loading
@@ -94,7 +94,7 @@ struct StoneColumnSpec {
     std::uint64_t seed = 1;
     /// Grains: 1, discs; 2, touching pairs of the packing's discs become rigid clumps;
     /// 3, pairs and triples (dem/grouping.hpp). The pebbles keep the discs' sizes.
-    int pebbles_per_grain = 1;
+    int pebbles_per_grain = 3;
 
     void validate() const {
         require_positive("StoneColumnSpec.column_diameter", column_diameter);
