@@ -124,11 +124,12 @@ TEST_CASE("stone column: probes", "[scene][stone_column]") {
     // the zones: 10 mm at the edge and down to 50 mm, coarser beyond
     const auto& soil = cell.scene().soil();
     CHECK(soil.zone_count() < static_cast<std::size_t>(std::lround(0.08 / 0.01 * 0.1 / 0.01)));
-    // a section through the top rows carries a load of the platen's order (the grains
-    // between it and the platen weigh little); far below the column's weight adds
-    const real top = scenes::column_stress_at(cell, 0.01, 0.004);
-    CHECK(top > 0);
+    // the particle stress of a band under the platen is of the platen's order
+    const real top = scenes::column_stress_at(cell, 0.01, 0.01);
+    CHECK(top > 0.2 * cell.column_stress());
+    CHECK(top < 5 * cell.column_stress());
     CHECK_THROWS_AS(scenes::column_stress_at(cell, -0.01, 0.01), input_error);
+    CHECK_THROWS_AS(scenes::column_stress_at(cell, 0.01, 0), input_error);
 }
 
 TEST_CASE("stone column: bad specs are refused before anything is built", "[scene][stone_column]") {

@@ -5,15 +5,13 @@
 // stress in the column against depth (column_stress_at, Fig. 5). Read-only: they touch
 // the cell only through its const API.
 //
-// Vertical stress across a horizontal section y = s: the contacts whose two pebble
-// centres lie on either side of it carry the load across it. Each carries -F_y of the
-// force on its lower pebble (compression positive), and in axisymmetry a contact at
-// radius x stands for a ring, weight 2 pi x / t (the platen load's rule), so
-//   axisymmetric: sigma(s) = sum 2 pi x_c (-F_y) / t / (pi a^2),
-//   plane strain: sigma(s) = sum (-F_y) / t / a.
-// The column's radius is the installed one (a): the bulge changes the area by 2 u_r / a,
-// a few per cent at most. A band average samples `sections` sections evenly over the band;
-// a band that reaches above the platen counts sections there as carrying nothing.
+// Vertical stress in a band of the column: the particle (Love-Weber) stress of the bodies
+// whose centres lie in the band, sigma_yy = -(1/V) sum_b w_b sum_c (x_c - x_b)_y f_y,
+// f the contact force on body b at contact point x_c, x_b the body's centre: a clump
+// carries load inside itself, which a section through it would miss. In axisymmetry a
+// body at radius x stands for a ring of w = 2 pi x / t bodies (the platen load's rule)
+// and V = pi a^2 h; in plane strain w = 1 / t and V = a h (h the band's height). The
+// column's radius is the installed one (a): the bulge changes the area by 2 u_r / a.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -103,33 +101,34 @@ template <class G>
 }
 
 /// Vertical stress in the column (Pa, compression positive) averaged over the band of
-/// height `band` centred at `depth` below the surface, from `sections` sections.
+/// height `band` centred at `depth` below the surface: the particle stress (see the
+/// file comment) of the bodies whose centres lie in the band.
 template <class G>
-[[nodiscard]] real column_stress_at(const StoneColumn<G>& cell, real depth, real band, int sections = 5) {
+[[nodiscard]] real column_stress_at(const StoneColumn<G>& cell, real depth, real band) {
     require_non_negative("column_stress_at depth", depth);
-    require_non_negative("column_stress_at band", band);
-    if (sections < 1) fail_input("column_stress_at sections", sections, "must be >= 1");
+    require_positive("column_stress_at band", band);
     const auto& d = cell.scene().dem();
     const StoneColumnSpec& s = cell.spec();
-    std::vector<real> ys;
-    for (int k = 0; k < sections; ++k)
-        ys.push_back(-depth + (sections == 1 ? 0 : band * (static_cast<real>(k) / (sections - 1) - 0.5)));
-    std::vector<real> load(ys.size(), 0);
-    const auto pos = d.pebble_positions();
+    const real hi = -depth + band / 2, lo = -depth - band / 2;
+    const auto in_band = [&](std::size_t b) {
+        const real y = d.position(b).y();
+        return y >= lo && y < hi;
+    };
+    // a body at radius x stands for 2 pi x / t bodies (axisymmetry) or 1 / t (plane strain)
+    const auto weight = [&](std::size_t b) {
+        return (G::axisymmetric ? 2 * std::numbers::pi * d.position(b).x() : real(1)) / s.slice_thickness;
+    };
+    real sum = 0;  // sum over bodies of weight x sum over its contacts of (x_c - x_b)_y f_y
     d.for_each_contact([&](const dem::ContactInfo& c) {
-        if (c.kind != dem::ContactKind::pebble_pebble) return;
-        const real y1 = pos[c.pebble1].y(), y2 = pos[c.side2].y();
-        // the force on the lower pebble: +force on side 2, -force on side 1
-        const real fy = y2 < y1 ? c.force.y() : -c.force.y();
-        const real w = G::axisymmetric ? 2 * std::numbers::pi * c.point.x() : 1;
-        for (std::size_t k = 0; k < ys.size(); ++k)
-            if ((y1 - ys[k]) * (y2 - ys[k]) < 0) load[k] += -fy * w / s.slice_thickness;
+        // side 1 receives -force, side 2 (a pebble's body) +force
+        if (in_band(c.body1))
+            sum += weight(c.body1) * (c.point.y() - d.position(c.body1).y()) * -c.force.y();
+        if (c.kind == dem::ContactKind::pebble_pebble && in_band(c.body2))
+            sum += weight(c.body2) * (c.point.y() - d.position(c.body2).y()) * c.force.y();
     });
-    real sum = 0;
-    for (real l : load) sum += l;
     const real a = s.radius();
-    const real area = G::axisymmetric ? std::numbers::pi * a * a : a;
-    return sum / static_cast<real>(load.size()) / area;
+    const real volume = (G::axisymmetric ? std::numbers::pi * a * a : a) * band;
+    return -sum / volume;
 }
 
 }  // namespace dfcouple::scenes
