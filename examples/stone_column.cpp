@@ -152,10 +152,10 @@ int run(const Options& opt, double D) {
     } else {
         const scenes::EquilibriumResult settle = cell.install();
         std::fprintf(stderr,
-                     "D = %.0f mm: %zu grains (porosity %.3f), %zu zones; installed in %zu steps (ratios DEM %.2e, "
-                     "clay %.2e%s), %.1f s\n",
+                     "D = %.0f mm: %zu grains (porosity %.3f), %zu zones; installed in %zu DEM steps and %zu coupled "
+                     "steps (ratios DEM %.2e, clay %.2e%s), %.1f s\n",
                      D * 1e3, cell.scene().dem().body_count(), cell.installed_porosity(),
-                     cell.scene().soil().zone_count(), settle.steps, settle.dem_ratio, settle.fdm_ratio,
+                     cell.scene().soil().zone_count(), cell.dem_settle_steps(), settle.steps, settle.dem_ratio, settle.fdm_ratio,
                      settle.converged ? "" : ", NOT converged",
                      std::chrono::duration<double>(clock_type::now() - t0).count());
     }
@@ -233,10 +233,10 @@ int run(const Options& opt, double D) {
                dir.string());
     auto js = fmt::output_file((dir / "summary.json").string());
     js.print("{{\"diameter_m\":{},\"geometry\":\"{}\",\"discs\":{},\"zones\":{},\"install_steps\":{},"
-             "\"install_wall_s\":{:.3f},\"loading_steps\":{},\"loading_wall_s\":{:.3f},\"dt_s\":{},"
+             "\"dem_settle_steps\":{},\"install_wall_s\":{:.3f},\"loading_steps\":{},\"loading_wall_s\":{:.3f},\"dt_s\":{},"
              "\"particle_steps_per_s\":{:.4g},\"zone_steps_per_s\":{:.4g},\"interface_share\":{:.4f},"
              "\"balance_force\":{:.3g},\"balance_moment\":{:.3g},\"balance_power\":{:.3g},\"stress_kPa_at_mm\":{{",
-             D, G::name, discs, zones, cell.install_steps(), install_wall, steps, wall, cell.dt(),
+             D, G::name, discs, zones, cell.install_steps(), cell.dem_settle_steps(), install_wall, steps, wall, cell.dt(),
              static_cast<double>(discs * steps) / wall, static_cast<double>(zones * steps) / wall, share,
              balance.force, balance.moment, balance.power);
     for (std::size_t i = 0; i < stress_at.size(); ++i) js.print("{}\"{}\":{:.2f}", i ? "," : "", 5 * (i + 1), stress_at[i]);

@@ -233,9 +233,11 @@ public:
         platen_ = d.add_wall(Vec2(0, 0.5 * H), Vec2(a, 0.5 * H));  // placed on the column top by install()
     }
 
-    /// Packs the column by radius expansion to spec.porosity, then settles it coupled to
-    /// the clay under gravity until both unbalanced ratios are below `ratio`; the platen
-    /// then sits on the column's top. Returns the settling's result.
+    /// Packs the column by radius expansion to spec.porosity (grouping touching discs into
+    /// clumps), settles the grains alone under gravity against the clay's boundary held
+    /// still, then coupled to the clay, each until the unbalanced ratios are below `ratio`
+    /// (at most max_steps steps each); the platen then sits on the column's top. Returns
+    /// the coupled settling's result (dem_settle_steps(): the first stage's steps).
     EquilibriumResult install(real ratio = 1e-3, std::size_t max_steps = 200000) {
         const real a = spec_.radius(), H = spec_.height;
         dem::PackingSpec ps;
@@ -260,6 +262,14 @@ public:
             d.add_clump(shape, dem::union_properties(shape.pebbles).centroid, 0, spec_.grain_density);
         }
         d.compute_forces();  // the packing's contacts into the stiffness sums before the first step is chosen
+        // 1. the grains settle alone against the clay's boundary held still: the clay is in
+        //    its geostatic equilibrium, and a DEM step costs less than half a coupled one
+        dem_settle_steps_ = 0;
+        while (dem_settle_steps_ < max_steps) {
+            d.step(spec_.safety * d.critical_dt());
+            if (++dem_settle_steps_ % 50 == 0 && d.unbalanced_force_ratio() <= ratio) break;
+        }
+        // 2. coupled: the clay takes the column's lateral push, both settle together
         const EquilibriumResult r = scene_.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50});
         platen_y_ = column_top();
         set_platen(platen_y_, 0);
@@ -307,6 +317,8 @@ public:
     /// The clay nodes of the column edge (the coupled group "left"), in chain order.
     [[nodiscard]] const std::vector<std::size_t>& edge_nodes() const { return scene_.couplings().front().nodes; }
 
+    /// DEM-alone steps the installation's first stage took.
+    [[nodiscard]] std::size_t dem_settle_steps() const noexcept { return dem_settle_steps_; }
     /// Coupled steps the installation took.
     [[nodiscard]] std::size_t install_steps() const noexcept { return install_steps_; }
     /// The packing's porosity before settling.
@@ -425,7 +437,7 @@ private:
     StoneColumnSpec spec_;
     SceneType scene_;
     dem::Packing packing_;
-    std::size_t axis_ = 0, base_ = 0, platen_ = 0, install_steps_ = 0;
+    std::size_t axis_ = 0, base_ = 0, platen_ = 0, install_steps_ = 0, dem_settle_steps_ = 0;
     real platen_y_ = 0, platen_y0_ = 0, dt_ = 0, installed_porosity_ = 0;
 };
 
