@@ -1,6 +1,6 @@
 // The biaxial test of the stone column's material (scenes/biaxial.hpp, docs/biaxial.md):
 // one packing of the column's discs (StoneColumnSpec's sizes, stiffnesses, friction,
-// density, porosity, slice thickness) in a 40 mm x 80 mm rectangle of smooth walls,
+// density, porosity, slice thickness) in an 80 mm x 160 mm rectangle of smooth walls,
 // consolidated isotropically to each confining stress and sheared at a constant axial
 // strain rate with the side walls at sigma3. For each sigma3 it writes
 // <out>/biaxial_s3_<kPa>.csv (eps_a, eps_v, s1, s3, q, p, phi_deg, eps_l, ke_ratio;
@@ -94,6 +94,8 @@ int main(int argc, char** argv) try {
     app.add_option("--sigma3", opt.sigma3_kpa, "confining stresses (kPa); a list runs each")->capture_default_str();
     app.add_option("--strain", s.target_strain, "axial strain at the end of the shear")->capture_default_str();
     app.add_option("--rate", s.strain_rate, "axial strain rate (1/s)")->capture_default_str();
+    app.add_option("--ramp", s.ramp_strain, "axial strain within which the platens reach their speed")
+        ->capture_default_str();
     app.add_option("--record", s.record_strain, "axial strain per record")->capture_default_str();
     app.add_option("--width", s.width, "sample width (m)")->capture_default_str();
     app.add_option("--height", s.height, "sample height (m)")->capture_default_str();

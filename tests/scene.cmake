@@ -41,3 +41,8 @@ dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABEL
 # The stone column cell, coarse (tests/test_stone_column.cpp, tags [scene][stone_column]):
 # balances at every exchange, bit-identical restart, refused restart files and specs.
 dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]" LABELS scene)
+
+# The biaxial test of the stone column's material, small and short (tests/test_biaxial.cpp,
+# tags [scene][biaxial]): consolidation to sigma3 on all four walls, the sample's force
+# balance, a Mohr-Coulomb band for the peak angle, the analysis of a known curve, bad specs.
+dfcouple_add_catch(NAME scene.biaxial FILTER "[scene][biaxial]" LABELS scene)

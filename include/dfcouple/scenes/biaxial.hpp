@@ -20,8 +20,9 @@
 // stiffnesses of the particle and wall entities (dem::pfc_series_params) with mu = 0.
 //   consolidation: each wall is a dem::WallServo with target sigma3 (toward the sample);
 //   shear: the platens move toward each other at v = strain_rate x H0 in all (H0 the
-//          consolidated height: the axial strain grows linearly in time), the side walls
-//          stay servos at sigma3.
+//          consolidated height: the axial strain grows linearly in time), reaching that
+//          speed smoothly (1 - cos) within spec.ramp_strain / strain_rate; the side walls
+//          stay servos at sigma3 (proportional plus integral, see SideServo).
 // Measured (compression positive, stresses per unit area of the slice t):
 //   eps_a = (H0 - H) / H0, eps_l = (W0 - W) / W0, eps_v = (A0 - A) / A0 with A = W H
 //           (2D: the area change; dilation is negative);
@@ -69,7 +70,7 @@ namespace dfcouple::scenes {
 
 struct BiaxialSpec {
     // the sample (m)
-    real width = 0.040, height = 0.080;
+    real width = 0.080, height = 0.160;  ///< about 1800 of the column's discs (40 x 80 mm: 450)
     // the material (the stone column's, StoneColumnSpec's defaults)
     real particle_kn = 0.42e7, particle_ks = 0.21e7;  ///< per ball (N/m), combined in series
     real wall_kn = 1e7, wall_ks = 1e7;                ///< per wall (N/m); the walls are smooth (mu = 0)
@@ -83,6 +84,7 @@ struct BiaxialSpec {
     real sigma3 = 50e3;                 ///< confining stress (Pa)
     real strain_rate = 0.5;             ///< axial strain rate (1/s)
     real target_strain = 0.20;          ///< axial strain at the end of the shear
+    real ramp_strain = 0.001;           ///< the platens reach their speed smoothly within rate x ramp time = this strain
     real record_strain = 1e-4;          ///< axial strain per record
     real consolidation_tolerance = 0.005;  ///< |sigma_wall / sigma3 - 1| of every wall at the end of consolidation
     real consolidation_speed = 0.02;    ///< servo speed limit during consolidation (m/s)
@@ -115,6 +117,9 @@ struct BiaxialSpec {
         require_positive("BiaxialSpec.strain_rate", strain_rate);
         if (!(target_strain > 0 && target_strain < 0.5))
             fail_input("BiaxialSpec.target_strain", target_strain, "must lie in (0, 0.5)");
+        if (!(ramp_strain >= 0 && ramp_strain <= target_strain / 10))
+            fail_input("BiaxialSpec.ramp_strain", ramp_strain,
+                       fmt::format("must lie in [0, target_strain / 10 = {}]", target_strain / 10));
         if (!(record_strain > 0 && record_strain <= target_strain / 10))
             fail_input("BiaxialSpec.record_strain", record_strain,
                        fmt::format("must lie in (0, target_strain / 10 = {}]", target_strain / 10));
@@ -353,6 +358,7 @@ public:
         H0_ = pass_H_;  // the sample as the last pass saw it
         W0_ = pass_W_;
         eps_a_ = 0;
+        t_shear_ = d_.time();
         records_.clear();
         records_.push_back(snapshot());
         return c;
@@ -365,13 +371,17 @@ public:
     void shear(Stop&& stop) {
         if (H0_ <= 0) throw state_error("dfcouple: Biaxial::shear before consolidate()");
         const real v = spec_.strain_rate * H0_;
+        // the platens start smoothly over ramp_time (a sudden start sends a stress wave of
+        // rho c v through the sample: a plateau at the start of the curve)
+        const real ramp_time = spec_.ramp_strain / spec_.strain_rate;
         std::array<SideServo, 2> sides{SideServo{servo(right, v), 0, spec_.servo_integral},
                                        SideServo{servo(left, v), 0, spec_.servo_integral}};
         Accumulator acc;
         real next = records_.back().eps_a + spec_.record_strain;
         while (eps_a_ < spec_.target_strain) {
             step([&](real dt, std::array<real, 4>& u) {
-                u[bottom] = u[top] = 0.5 * v;
+                const real s = ramp_time > 0 ? (d_.time() - t_shear_) / ramp_time : 1;
+                u[bottom] = u[top] = 0.5 * v * (s < 1 ? 0.5 * (1 - std::cos(std::numbers::pi * s)) : 1);
                 u[right] = sides[0].update(d_, dt);
                 u[left] = sides[1].update(d_, dt);
                 acc.add(*this);
@@ -574,7 +584,7 @@ private:
     std::vector<BiaxialRecord> records_;
     real xl_ = 0, xr_ = 0, yb_ = 0, yt_ = 0;
     real pass_H_ = 0, pass_W_ = 0;
-    real H0_ = 0, W0_ = 0, eps_a_ = 0, dt_ = 0, solid_ = 0;
+    real H0_ = 0, W0_ = 0, eps_a_ = 0, dt_ = 0, solid_ = 0, t_shear_ = 0;
     std::uint64_t packing_seed_ = 0;
 };
 
