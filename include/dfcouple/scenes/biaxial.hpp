@@ -82,7 +82,7 @@ struct BiaxialSpec {
     real local_damping = 0.7;                         ///< alpha of dem::LocalDamping
     // the test
     real sigma3 = 50e3;                 ///< confining stress (Pa)
-    real strain_rate = 0.5;             ///< axial strain rate (1/s)
+    real strain_rate = 0.125;           ///< axial strain rate (1/s); I = 8e-5 at 50 kPa (docs/biaxial.md: 0.5 and 0.25 raise phi)
     real target_strain = 0.20;          ///< axial strain at the end of the shear
     real ramp_strain = 0.001;           ///< the platens reach their speed smoothly within rate x ramp time = this strain
     real record_strain = 1e-4;          ///< axial strain per record
