@@ -9,8 +9,8 @@
 // volumetric strain rate over the last 20 % of the strain, the particles' kinetic /
 // strain energy (quasi-static check) and the wall time.
 //
-//   dfcouple_biaxial                          # sigma3 = 50 kPa, about 70 s on one core
-//   dfcouple_biaxial --sigma3 25 50 100       # the calibration, about 3.5 min
+//   dfcouple_biaxial                          # sigma3 = 50 kPa, about 50-70 s on one core
+//   dfcouple_biaxial --sigma3 25 50 100       # the calibration, about 3.3 min
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,7 +33,7 @@ namespace {
 
 struct Options {
     scenes::BiaxialSpec spec = scenes::biaxial_spec_from(scenes::StoneColumnSpec{});
-    std::vector<double> sigma3_kpa{50};  // 25 50 100: about 3.5 min on one core
+    std::vector<double> sigma3_kpa{50};  // 25 50 100: about 3.3 min on one core
     std::string out = "biaxial";
     bool quiet = false;
 };

@@ -1,6 +1,6 @@
 // The biaxial test of the stone column's material (scenes/biaxial.hpp), small and short:
 // a 30 mm x 60 mm sample of the column's discs (about 250), consolidated to 50 kPa and
-// sheared to 5 % axial strain at 1/s (about 15000 steps). Checks: the four wall stresses
+// sheared to 5 % axial strain at 1/s (about 13000 steps). Checks: the four wall stresses
 // reach sigma3 within 2 % in the consolidation; the forces on the sample balance (walls
 // on the particles against the particles' unbalanced forces, 1e-9; opposite walls equal
 // and opposite within 2 %); the side walls hold sigma3 in the shear; the mobilised
