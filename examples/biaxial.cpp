@@ -103,6 +103,9 @@ int main(int argc, char** argv) try {
     app.add_option("--d-min", s.d_min, "smallest particle diameter (m)")->capture_default_str();
     app.add_option("--d-max", s.d_max, "largest particle diameter (m)")->capture_default_str();
     app.add_option("--porosity", s.porosity, "packing porosity (2D)")->capture_default_str();
+    app.add_option("--pebbles-per-grain", s.pebbles_per_grain,
+                   "grains: 1 discs, 2 or 3 touching discs grouped into clumps (as the stone column's)")
+        ->capture_default_str();
     app.add_option("--friction", s.friction, "particle-particle friction coefficient")->capture_default_str();
     app.add_option("--grain-density", s.grain_density, "grain density (kg/m^3)")->capture_default_str();
     app.add_option("--thickness", s.slice_thickness, "DEM slice thickness t (m)")->capture_default_str();

@@ -24,6 +24,7 @@ namespace {
 
 scenes::BiaxialSpec small() {
     scenes::BiaxialSpec s = scenes::biaxial_spec_from(scenes::StoneColumnSpec{});
+    s.pebbles_per_grain = 1;  // a sample of discs: the bounds below are those of frictional discs
     s.width = 0.030;
     s.height = 0.060;
     s.porosity = 0.18;  // quick to pack (0.17 jams some seeds of so few discs)

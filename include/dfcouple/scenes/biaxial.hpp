@@ -59,8 +59,10 @@
 #include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/grouping.hpp"
 #include "dfcouple/dem/packing.hpp"
 #include "dfcouple/dem/servo.hpp"
 #include "dfcouple/dem/stiffness.hpp"
@@ -92,6 +94,7 @@ struct BiaxialSpec {
     real servo_integral = 0.01;         ///< side walls in the shear: integral gain per step (0: proportional only)
     real safety = 0.5;                  ///< dt = safety x the DEM's critical step
     std::uint64_t seed = 1;
+    int pebbles_per_grain = 1;  ///< 1 discs; 2, 3: touching discs grouped into clumps (dem/grouping.hpp)
     std::uint64_t packing_attempts = 4;  ///< seeds seed, seed + 1, ... tried when radius expansion jams
 
     void validate() const {
@@ -111,6 +114,8 @@ struct BiaxialSpec {
         if (!(porosity > 0.12 && porosity < 0.5))
             fail_input("BiaxialSpec.porosity", porosity, "must lie in (0.12, 0.5) for a 2D disc packing");
         require_positive("BiaxialSpec.slice_thickness", slice_thickness);
+        if (pebbles_per_grain < 1 || pebbles_per_grain > 3)
+            fail_input("BiaxialSpec.pebbles_per_grain", pebbles_per_grain, "must be 1 (discs), 2 or 3 (clumps)");
         if (!(local_damping >= 0 && local_damping < 1))
             fail_input("BiaxialSpec.local_damping", local_damping, "must lie in [0, 1)");
         require_positive("BiaxialSpec.sigma3", sigma3);
@@ -156,6 +161,7 @@ struct BiaxialSpec {
     s.porosity = c.porosity;
     s.slice_thickness = c.slice_thickness;
     s.seed = c.seed;
+    s.pebbles_per_grain = c.pebbles_per_grain;
     return s;
 }
 
@@ -557,14 +563,21 @@ private:
         for (std::size_t w = 0; w < 4; ++w) (void)d_.add_wall(corner(w), corner(w + 1), law);
     }
 
-    /// The packing's discs at rest.
+    /// The packing's discs at rest, grouped into clumps as the column's are.
     void add_discs() {
         d_.reserve(packing_.centres.size());
         solid_ = 0;
-        for (std::size_t k = 0; k < packing_.centres.size(); ++k) {
-            d_.add_disc(packing_.centres[k], packing_.radii[k], spec_.grain_density);
-            solid_ += std::numbers::pi * packing_.radii[k] * packing_.radii[k];
+        for (const auto& g : dem::group_touching_discs(packing_.centres, packing_.radii, spec_.pebbles_per_grain)) {
+            if (g.size() == 1) {
+                d_.add_disc(packing_.centres[g[0]], packing_.radii[g[0]], spec_.grain_density);
+            } else {
+                dem::ClumpTemplate shape;
+                for (std::size_t k : g) shape.pebbles.push_back({packing_.centres[k], packing_.radii[k]});
+                d_.add_clump(shape, dem::union_properties(shape.pebbles).centroid, 0, spec_.grain_density);
+            }
         }
+        for (std::size_t k = 0; k < packing_.centres.size(); ++k)
+            solid_ += std::numbers::pi * packing_.radii[k] * packing_.radii[k];
         d_.compute_forces();  // the packing's contacts into the stiffness sums of the first step
     }
 
