@@ -167,6 +167,9 @@ public:
         real st_cut = 0;  ///< the tension cut-off in effect (infinity: none)
         bool has_t = false;
         real aP = 0, sP = 0;  ///< FLAC's bisector h between shear and tension
+        real inv13 = 0;       ///< sys[0] (S13 alone): its inverted 1x1 system, D m, usable
+        Vec3 dm13{};
+        bool s13 = false;
         std::array<Surface, 6> surf{};
         std::array<System, 9> sys{};  ///< the returns of flac_sets
     };
@@ -195,13 +198,16 @@ public:
         }};
         for (std::size_t q = 0; q < flac_sets.size(); ++q) c.sys[q] = system(c, flac_sets[q]);
         c.gam13 = deviatoric_norm(c.surf[S13].m);
+        c.inv13 = c.sys[0].inv[0][0];
+        c.dm13 = c.sys[0].dm[0];
+        c.s13 = c.sys[0].active;
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update(prepare(p), st, s, de);
     }
 
-    static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+    [[gnu::always_inline]] static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update_impl<true>(p, st, s, de);
     }
     /// The same update with FLAC's ordered search alone (every return tried in FLAC's
@@ -240,7 +246,7 @@ private:
     };
 
     template <bool Shortcut>
-    static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+    [[gnu::always_inline]] static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         // Elastic trial.
         {
             const real l = p.lambda * (de.xx + de.yy + de.zz);
@@ -255,9 +261,26 @@ private:
         const Principal pr = principal(s);
         const Vec3& sig = pr.sig;
         const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
-        const bool viol_s = -sig[0] + p.nphi * sig[2] - p.kc > tol;
+        const real f13 = -sig[0] + p.nphi * sig[2] - p.kc;
+        const bool viol_s = f13 > tol;
         const bool viol_t = p.has_t && sig[2] - p.st_cut > tol;
         if (!viol_s && !viol_t) return;  // elastic: the common case of a zone below yield
+        if constexpr (Shortcut) {
+            // The common yielding trial, in line: shear alone, onto S13, keeping the
+            // principal order and below the cut-off (fast_shear's first return, the same
+            // arithmetic; 1 / rad starts before lam is known, off the critical path).
+            if (!viol_t) {
+                const real irad = pr.rad > 0 ? 1 / pr.rad : 0;
+                const real lam = f13 * p.inv13;
+                const Vec3 x{sig[0] - lam * p.dm13[0], sig[1] - lam * p.dm13[1], sig[2] - lam * p.dm13[2]};
+                if (p.s13 && lam >= 0 && x[0] <= x[1] && x[1] <= x[2] && x[2] <= p.st_cut) {
+                    st.flags |= shear_now | shear_past;
+                    st.plastic_shear += lam * p.gam13;
+                    to_xy(pr, x, irad, s);
+                    return;
+                }
+            }
+        }
         plastic<Shortcut>(p, st, s, pr, tol, viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
     }
 
@@ -306,6 +329,16 @@ private:
         // the new radius over the trial's scales (hd, xy): one division (it shares the
         // divider with the square roots)
         const real k = pr.rad > 0 ? r2 / pr.rad : 0;
+        s.xx = pr.rad > 0 ? c2 + k * pr.hd : c2 + r2;
+        s.yy = pr.rad > 0 ? c2 - k * pr.hd : c2 - r2;
+        s.xy = k * s.xy;
+        s.zz = pr.kz == 2 ? x[2] : pr.kz == 1 ? x[1] : x[0];
+    }
+    // The same with 1 / rad given (0 when rad = 0).
+    static void to_xy(const Principal& pr, const Vec3& x, real irad, SymTensor& s) noexcept {
+        const real lo = pr.kz == 0 ? x[1] : x[0], hi = pr.kz == 2 ? x[1] : x[2];
+        const real c2 = (lo + hi) / 2, r2 = (hi - lo) / 2;
+        const real k = r2 * irad;
         s.xx = pr.rad > 0 ? c2 + k * pr.hd : c2 + r2;
         s.yy = pr.rad > 0 ? c2 - k * pr.hd : c2 - r2;
         s.xy = k * s.xy;
