@@ -255,16 +255,19 @@ private:
             s.zz += l + p.G2 * de.zz;
             s.xy += p.G2 * de.xy;
         }
-        // cleared only when set: most zones stay elastic (or plastic) step after step, and
-        // an unchanged state line is not written back
-        if ((st.flags & (shear_now | tension_now)) != 0) st.flags &= static_cast<std::uint8_t>(~(shear_now | tension_now));
         const Principal pr = principal(s);
         const Vec3& sig = pr.sig;
         const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
         const real f13 = -sig[0] + p.nphi * sig[2] - p.kc;
         const bool viol_s = f13 > tol;
-        const bool viol_t = p.has_t && sig[2] - p.st_cut > tol;
-        if (!viol_s && !viol_t) return;  // elastic: the common case of a zone below yield
+        const bool viol_t = sig[2] - p.st_cut > tol;  // st_cut = infinity: no cut-off, never
+        // the flags of the last update cleared, each state written once
+        const auto flags = static_cast<std::uint8_t>(st.flags & ~(shear_now | tension_now));
+        if (!viol_s && !viol_t) {  // elastic: the common case of a zone below yield
+            // written only when changed: most zones stay elastic (or plastic) step after step
+            if (flags != st.flags) st.flags = flags;
+            return;
+        }
         if constexpr (Shortcut) {
             // The common yielding trial, in line: shear alone, onto S13, keeping the
             // principal order and below the cut-off (fast_shear's first return, the same
@@ -274,22 +277,26 @@ private:
                 const real lam = f13 * p.inv13;
                 const Vec3 x{sig[0] - lam * p.dm13[0], sig[1] - lam * p.dm13[1], sig[2] - lam * p.dm13[2]};
                 if (p.s13 && lam >= 0 && x[0] <= x[1] && x[1] <= x[2] && x[2] <= p.st_cut) {
-                    st.flags |= shear_now | shear_past;
+                    st.flags = flags | shear_now | shear_past;
                     st.plastic_shear += lam * p.gam13;
                     to_xy(pr, x, irad, s);
                     return;
                 }
             }
         }
-        plastic<Shortcut>(p, st, s, pr, tol, viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
+        st.flags = flags;
+        s = plastic<Shortcut>(p, st, s, pr, tol,
+                              viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
     }
 
-    // The return of a trial that violates a surface, its flags, and the stress back in x-y.
-    // Kept out of line: inlined into the zone loop it would make every elastic zone pay
-    // for the registers it needs.
+    // The return of a trial s that violates a surface, its flags, and the stress back in
+    // x-y. Kept out of line: inlined into the zone loop it would make every elastic zone
+    // pay for the registers it needs. Trial and result by value: a reference would pin
+    // the caller's stress to memory, and the in-line return's scalar stores to it would
+    // then stall the vector copy that follows (store forwarding).
     template <bool Shortcut>
-    [[gnu::noinline]] static void plastic(const prepared& c, state& st, SymTensor& s, const Principal& pr, real tol,
-                        bool tension_first) noexcept {
+    [[gnu::noinline]] static SymTensor plastic(const prepared& c, state& st, SymTensor s, const Principal pr, real tol,
+                                               bool tension_first) noexcept {
         const Vec3& sig = pr.sig;
         const real nphi = c.nphi, kc = c.kc, t = c.st_cut;
         if constexpr (Shortcut) {
@@ -305,14 +312,14 @@ private:
                 }
                 if (te) st.flags |= tension_now | tension_past;
                 to_xy(pr, x, s);
-                return;
+                return s;
             }
         }
         const std::array<real, 6> F{-sig[0] + nphi * sig[2] - kc, -sig[0] + nphi * sig[1] - kc,
                                     -sig[1] + nphi * sig[2] - kc, sig[2] - t, sig[1] - t, sig[0] - t};
         Return r;
         if (!(Shortcut && shortcut(c, sig, F, tol, tension_first, r))) r = ordered_return(c, sig, F, tol, tension_first);
-        if (!r.have) return;  // nothing solvable (cannot happen for valid params)
+        if (!r.have) return s;  // nothing solvable (cannot happen for valid params)
         if (r.shear) {
             st.flags |= shear_now | shear_past;
             st.plastic_shear += deviatoric_norm(r.eps);
@@ -320,6 +327,7 @@ private:
         if (r.tension) st.flags |= tension_now | tension_past;
 
         to_xy(pr, r.x, s);
+        return s;
     }
 
     // Back to x-y from returned principal stresses x: the principal directions are kept.
