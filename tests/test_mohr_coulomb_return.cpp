@@ -2,7 +2,8 @@
 // closed-form principal stresses against Eigen's eigen-decomposition, and update()
 // (closed-form returns chosen without a search) against update_ordered() (every
 // return tried in FLAC's order), for Tresca, frictional, dilatant, cut-off and
-// apex-at-the-origin materials. Every case prints its measured figures.
+// apex-at-the-origin materials; and the S13 return update() makes in line. Every case
+// prints its measured figures.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -110,4 +111,47 @@ TEST_CASE("Mohr-Coulomb: the shortcut returns are FLAC's ordered search", "[fdm]
         CHECK(edge > n / 50);
         if (std::isfinite(prep.st_cut)) CHECK(tension > n / 100);
     }
+}
+
+TEST_CASE("Mohr-Coulomb: the in-line S13 return is the ordered search's and lands on the surface", "[fdm][mc]") {
+    // trials that yield in shear alone, zz the intermediate stress, away from the edges
+    // and the cut-off: the return update() makes in line, without the out-of-line search
+    const MohrCoulomb::params par{.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .dilation = 10};
+    const MohrCoulomb::prepared prep = MohrCoulomb::prepare(par);
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<real> u(0, 1);
+    real worst = 0, worst_f = 0, worst_dir = 0;
+    int n = 0;
+    for (int i = 0; i < 5000; ++i) {
+        const real p = 50e3 + 200e3 * u(rng), th = 3.14159 * u(rng);
+        // on the surface, then pushed out by a deviatoric increment along the same axes
+        const real r0 = (prep.kc + (prep.nphi - 1) * p) / (prep.nphi + 1), r = r0 * (1.001 + 0.05 * u(rng));
+        const real c2 = std::cos(th), s2 = std::sin(th);
+        const SymTensor s{-p + r * c2, -p - r * c2, -p + 0.3 * r * (u(rng) - 0.5), r * s2};
+        const real e = 1e-4 * u(rng);
+        const SymTensor de{e * c2, -e * c2, 0, e * s2};
+        MohrCoulomb::state a, b;
+        SymTensor sa = s, sb = s;
+        MohrCoulomb::update(prep, a, sa, de);
+        MohrCoulomb::update_ordered(prep, b, sb, de);
+        REQUIRE(a.shear());
+        REQUIRE_FALSE(a.tension());
+        REQUIRE(a.flags == b.flags);
+        ++n;
+        const real big = std::max({std::abs(s.xx), std::abs(s.yy), std::abs(s.zz), std::abs(s.xy)});
+        worst = std::max({worst, std::abs(sa.xx - sb.xx) / big, std::abs(sa.yy - sb.yy) / big,
+                          std::abs(sa.zz - sb.zz) / big, std::abs(sa.xy - sb.xy) / big,
+                          std::abs(a.plastic_shear - b.plastic_shear) / b.plastic_shear});
+        const MohrCoulomb::Principal pa = MohrCoulomb::principal(sa);
+        REQUIRE(pa.kz == 1);
+        worst_f = std::max(worst_f, std::abs(-pa.sig[0] + prep.nphi * pa.sig[2] - prep.kc) / big);
+        // principal directions kept: the in-plane deviator turned by the same angle
+        worst_dir = std::max(worst_dir, std::abs(pa.hd * s2 - sa.xy * c2) / big);
+    }
+    std::printf("MC in-line S13 return vs ordered search: %d states, max difference %.2e, on the surface to %.2e, "
+                "directions kept to %.2e\n",
+                n, worst, worst_f, worst_dir);
+    CHECK(worst <= 1e-12);
+    CHECK(worst_f <= 1e-12);
+    CHECK(worst_dir <= 1e-12);
 }

@@ -285,20 +285,24 @@ private:
             }
         }
         st.flags = flags;
-        s = plastic<Shortcut>(p, st, s, pr, tol,
-                              viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
+        s = plastic<Shortcut>(p, st, s);
     }
 
-    // The return of a trial s that violates a surface, its flags, and the stress back in
-    // x-y. Kept out of line: inlined into the zone loop it would make every elastic zone
-    // pay for the registers it needs. Trial and result by value: a reference would pin
-    // the caller's stress to memory, and the in-line return's scalar stores to it would
-    // then stall the vector copy that follows (store forwarding).
+    // The return of a trial s that violates a surface (but not plainly S13's: update()
+    // makes that one in line), its flags, and the stress back in x-y. Kept out of line:
+    // inlined into the zone loop it would make every elastic zone pay for the registers
+    // it needs. It takes the trial alone and finds its principal stresses and test again:
+    // the zone loop keeps nothing in memory for it (an object whose address is handed
+    // here is spilled on every path, and the in-line return's scalar stores into it
+    // stalled the vector copy after them: store forwarding).
     template <bool Shortcut>
-    [[gnu::noinline]] static SymTensor plastic(const prepared& c, state& st, SymTensor s, const Principal pr, real tol,
-                                               bool tension_first) noexcept {
+    [[gnu::noinline]] static SymTensor plastic(const prepared& c, state& st, SymTensor s) noexcept {
+        const Principal pr = principal(s);
         const Vec3& sig = pr.sig;
         const real nphi = c.nphi, kc = c.kc, t = c.st_cut;
+        const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + c.cohesion);
+        const bool viol_s = -sig[0] + nphi * sig[2] - kc > tol, viol_t = sig[2] - t > tol;
+        const bool tension_first = viol_t && (!viol_s || sig[2] - t + c.aP * (sig[0] - c.sP) > 0);
         if constexpr (Shortcut) {
             Vec3 x;
             real gamma = 0;
