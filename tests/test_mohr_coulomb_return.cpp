@@ -155,3 +155,43 @@ TEST_CASE("Mohr-Coulomb: the in-line S13 return is the ordered search's and land
     CHECK(worst_f <= 1e-12);
     CHECK(worst_dir <= 1e-12);
 }
+
+TEST_CASE("Mohr-Coulomb: the zone update is update() on each of the four triangles", "[fdm][mc]") {
+    // the zone loop's update_zone() (the four square roots in one vector operation)
+    // against update() triangle by triangle, on random states elastic and yielding
+    const MohrCoulomb::params par{.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .dilation = 5, .tension = 3e3};
+    const MohrCoulomb::prepared prep = MohrCoulomb::prepare(par);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<real> u(-1, 1);
+    real worst = 0;
+    int plastic = 0, identical = 0, flags_differ = 0;
+    const int n = 5000;
+    for (int i = 0; i < n; ++i) {
+        SymTensor s[4], de[4], r[4];
+        MohrCoulomb::state a[4], b[4];
+        for (int k = 0; k < 4; ++k) {
+            const real p = 100e3 * (u(rng) + 0.9), q = (20e3 + 0.5 * std::abs(p)) * (u(rng) + 1);
+            s[k] = {-p + q * u(rng), -p + q * u(rng), -p + q * u(rng), q * u(rng)};
+            const real e = 1e-3 * std::abs(u(rng));
+            de[k] = {e * u(rng), e * u(rng), 0, e * u(rng)};
+            r[k] = s[k];
+            MohrCoulomb::update(prep, b[k], r[k], de[k]);
+        }
+        MohrCoulomb::update_zone(prep, a, s, de);
+        for (int k = 0; k < 4; ++k) {
+            const real big = std::max({std::abs(r[k].xx), std::abs(r[k].yy), std::abs(r[k].zz), std::abs(r[k].xy), 1e3});
+            const real d = std::max({std::abs(s[k].xx - r[k].xx), std::abs(s[k].yy - r[k].yy),
+                                     std::abs(s[k].zz - r[k].zz), std::abs(s[k].xy - r[k].xy)});
+            worst = std::max(worst, d / big);
+            identical += d == 0 && a[k].plastic_shear == b[k].plastic_shear;
+            flags_differ += a[k].flags != b[k].flags;
+            plastic += !b[k].elastic();
+        }
+    }
+    std::printf("MC zone update vs update() per triangle: %d triangles, plastic %d, bit-identical %d, max "
+                "difference %.2e, flags differ %d\n",
+                4 * n, plastic, identical, worst, flags_differ);
+    CHECK(worst <= 1e-12);
+    CHECK(flags_differ == 0);
+    CHECK(plastic > n / 2);
+}

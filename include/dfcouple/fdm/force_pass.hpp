@@ -66,25 +66,42 @@ struct ZoneKernel {
         return g;
     }
 
+    /// The model updates a zone's four triangles in one call (update_zone), e.g. to
+    /// overlap their square roots; else update() per triangle.
+    template <class Material>
+    static constexpr bool zone_update =
+        requires(const Material& m, state* st, SymTensor* s, const SymTensor* de) {
+            Constitutive::update_zone(m, st, s, de);
+        };
+
+    /// The Jaumann rotation of a stress in large strain by phi = atan(w dt).
+    static void rotate(const TriKin& g, SymTensor& s) noexcept {
+        // cos 2 phi and sin 2 phi, exactly orthogonal
+        const real th = g.spin, d = 1 / (1 + th * th);
+        const real c2 = (1 - th * th) * d, s2 = 2 * th * d;
+        const real m = 0.5 * (s.xx + s.yy), h = 0.5 * (s.xx - s.yy);
+        const real sxx = m + h * c2 - s.xy * s2, syy = m - h * c2 + s.xy * s2, sxy = h * s2 + s.xy * c2;
+        s.xx = sxx;
+        s.yy = syy;
+        s.xy = sxy;
+    }
+
     /// Stress update of one triangle (Jaumann rotation first in large strain) and its
-    /// corner forces -V sigma grad N_k with overlay weight 1/2, i.e. -(w / 4) sigma e_k
-    /// (w the geometry weight), added to the zone's corners I, J, K.
+    /// corner forces (corner_forces).
     template <bool Large, int I, int J, int K, class Material>
     static void forces(const Material& mat, const TriKin& g, const SymTensor& de, SymTensor& S, state& st, real* fx,
                        real* fy) noexcept {
         SymTensor s = S;
-        if constexpr (Large) {
-            // rotation by phi = atan(w dt): cos 2 phi and sin 2 phi, exactly orthogonal
-            const real th = g.spin, d = 1 / (1 + th * th);
-            const real c2 = (1 - th * th) * d, s2 = 2 * th * d;
-            const real m = 0.5 * (s.xx + s.yy), h = 0.5 * (s.xx - s.yy);
-            const real sxx = m + h * c2 - s.xy * s2, syy = m - h * c2 + s.xy * s2, sxy = h * s2 + s.xy * c2;
-            s.xx = sxx;
-            s.yy = syy;
-            s.xy = sxy;
-        }
+        if constexpr (Large) rotate(g, s);
         Constitutive::update(mat, st, s, de);
         S = s;
+        corner_forces<I, J, K>(g, s, fx, fy);
+    }
+    /// The corner forces of a triangle of stress s: -V sigma grad N_k with overlay weight
+    /// 1/2, i.e. -(w / 4) sigma e_k (w the geometry weight), added to the zone's corners
+    /// I, J, K.
+    template <int I, int J, int K>
+    static void corner_forces(const TriKin& g, const SymTensor& s, real* fx, real* fy) noexcept {
         const real c = 0.25 * g.wgt;
         const real f0x = c * (s.xx * g.ex0 + s.xy * g.ey0), f0y = c * (s.xy * g.ex0 + s.yy * g.ey0);
         const real f1x = c * (s.xx * g.ex1 + s.xy * g.ey1), f1y = c * (s.xy * g.ex1 + s.yy * g.ey1);
@@ -122,10 +139,26 @@ struct ZoneKernel {
                                     0.5 * g3.a2 * g3.wgt};
         Discretization::template combine<Geometry>(de, w);
         real fx[4]{0, 0, 0, 0}, fy[4]{0, 0, 0, 0};
-        forces<Large, 0, 1, 2>(mat, g0, de[0], S[0], ST[0], fx, fy);
-        forces<Large, 0, 2, 3>(mat, g1, de[1], S[1], ST[1], fx, fy);
-        forces<Large, 0, 1, 3>(mat, g2, de[2], S[2], ST[2], fx, fy);
-        forces<Large, 1, 2, 3>(mat, g3, de[3], S[3], ST[3], fx, fy);
+        if constexpr (zone_update<Material>) {
+            // in place: a local copy would be written piecewise and read back whole
+            // (a store-forwarding stall per triangle)
+            if constexpr (Large) {
+                rotate(g0, S[0]);
+                rotate(g1, S[1]);
+                rotate(g2, S[2]);
+                rotate(g3, S[3]);
+            }
+            Constitutive::update_zone(mat, ST, S, de.data());
+            corner_forces<0, 1, 2>(g0, S[0], fx, fy);
+            corner_forces<0, 2, 3>(g1, S[1], fx, fy);
+            corner_forces<0, 1, 3>(g2, S[2], fx, fy);
+            corner_forces<1, 2, 3>(g3, S[3], fx, fy);
+        } else {
+            forces<Large, 0, 1, 2>(mat, g0, de[0], S[0], ST[0], fx, fy);
+            forces<Large, 0, 2, 3>(mat, g1, de[1], S[1], ST[1], fx, fy);
+            forces<Large, 0, 1, 3>(mat, g2, de[2], S[2], ST[2], fx, fy);
+            forces<Large, 1, 2, 3>(mat, g3, de[3], S[3], ST[3], fx, fy);
+        }
         for (int k = 0; k < 4; ++k) {
             cf[2 * k] = fx[k];
             cf[2 * k + 1] = fy[k];

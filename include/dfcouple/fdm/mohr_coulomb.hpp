@@ -34,6 +34,9 @@
 // one takes the return its trial points to (S13, else the edge or corner it breaks
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
+// The zone loop hands over a zone's four triangles at once (update_zone(): their four
+// square roots in one vector operation); the return onto S13 alone, the one most
+// yielding trials take, is made in line, every other one out of line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
@@ -45,6 +48,8 @@
 #include <limits>
 #include <numbers>
 #include <utility>
+
+#include <Eigen/Core>
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
@@ -210,6 +215,17 @@ public:
     [[gnu::always_inline]] static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update_impl<true>(p, st, s, de);
     }
+    /// update() on the four triangles of a zone (fdm::ZoneKernel calls it when a model
+    /// offers it): the same operations per triangle, but the four square roots of the
+    /// in-plane radii in one vector operation (IEEE, as the scalar one) instead of four
+    /// queued on the divider, which the divisions of the returns share.
+    [[gnu::always_inline]] static void update_zone(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
+        using V4 = Eigen::Array<real, 4, 1>;
+        for (int k = 0; k < 4; ++k) trial(p, s[k], de[k]);
+        const V4 q(radius2(s[0]), radius2(s[1]), radius2(s[2]), radius2(s[3]));
+        const V4 rad = q.sqrt();
+        for (int k = 0; k < 4; ++k) lane<true>(p, st[k], s[k], rad[k]);
+    }
     /// The same update with FLAC's ordered search alone (every return tried in FLAC's
     /// order until one is admissible, no shortcut): the reference update() is checked against.
     static void update_ordered(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
@@ -225,12 +241,20 @@ public:
         int kz = 2;
         real hd = 0, rad = 0;
     };
-    [[nodiscard]] static Principal principal(const SymTensor& s) noexcept {
+    [[nodiscard]] static Principal principal(const SymTensor& s) noexcept { return principal(s, radius(s)); }
+    /// The in-plane radius sqrt(((xx - yy) / 2)^2 + xy^2) (sqrt, not hypot: stresses are
+    /// far from overflow, and hypot costs several times more).
+    [[nodiscard]] static real radius(const SymTensor& s) noexcept { return std::sqrt(radius2(s)); }
+    [[nodiscard]] static real radius2(const SymTensor& s) noexcept {
+        const real hd = (s.xx - s.yy) / 2;
+        return hd * hd + s.xy * s.xy;
+    }
+    /// principal(s) with its radius rad = radius(s) given.
+    [[nodiscard]] static Principal principal(const SymTensor& s, real rad) noexcept {
         Principal r;
         const real cen = (s.xx + s.yy) / 2;
         r.hd = (s.xx - s.yy) / 2;
-        // sqrt, not hypot: stresses are far from overflow, and hypot costs several times more
-        r.rad = std::sqrt(r.hd * r.hd + s.xy * s.xy);
+        r.rad = rad;
         const real lo = cen - r.rad, hi = cen + r.rad, zz = s.zz;
         r.kz = zz >= hi ? 2 : zz >= lo ? 1 : 0;
         r.sig = {r.kz == 0 ? zz : lo, r.kz == 1 ? zz : r.kz == 0 ? lo : hi, r.kz == 2 ? zz : hi};
@@ -247,15 +271,23 @@ private:
 
     template <bool Shortcut>
     [[gnu::always_inline]] static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
-        // Elastic trial.
-        {
-            const real l = p.lambda * (de.xx + de.yy + de.zz);
-            s.xx += l + p.G2 * de.xx;
-            s.yy += l + p.G2 * de.yy;
-            s.zz += l + p.G2 * de.zz;
-            s.xy += p.G2 * de.xy;
-        }
-        const Principal pr = principal(s);
+        trial(p, s, de);
+        const real rad = radius(s);
+        lane<Shortcut>(p, st, s, rad);
+    }
+    // Elastic trial.
+    [[gnu::always_inline]] static void trial(const prepared& p, SymTensor& s, const SymTensor& de) noexcept {
+        const real l = p.lambda * (de.xx + de.yy + de.zz);
+        s.xx += l + p.G2 * de.xx;
+        s.yy += l + p.G2 * de.yy;
+        s.zz += l + p.G2 * de.zz;
+        s.xy += p.G2 * de.xy;
+    }
+    // The update of an elastic trial s with its in-plane radius rad given: the test, the
+    // in-line S13 return, else the out-of-line one.
+    template <bool Shortcut>
+    [[gnu::always_inline]] static void lane(const prepared& p, state& st, SymTensor& s, real rad) noexcept {
+        const Principal pr = principal(s, rad);
         const Vec3& sig = pr.sig;
         const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
         const real f13 = -sig[0] + p.nphi * sig[2] - p.kc;
@@ -271,9 +303,9 @@ private:
         if constexpr (Shortcut) {
             // The common yielding trial, in line: shear alone, onto S13, keeping the
             // principal order and below the cut-off (fast_shear's first return, the same
-            // arithmetic; 1 / rad starts before lam is known, off the critical path).
+            // arithmetic).
             if (!viol_t) {
-                const real irad = pr.rad > 0 ? 1 / pr.rad : 0;
+                const real irad = rad > 0 ? 1 / rad : 0;
                 const real lam = f13 * p.inv13;
                 const Vec3 x{sig[0] - lam * p.dm13[0], sig[1] - lam * p.dm13[1], sig[2] - lam * p.dm13[2]};
                 if (p.s13 && lam >= 0 && x[0] <= x[1] && x[1] <= x[2] && x[2] <= p.st_cut) {
