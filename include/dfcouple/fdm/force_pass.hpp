@@ -75,7 +75,7 @@ struct ZoneKernel {
         };
 
     /// The Jaumann rotation of a stress in large strain by phi = atan(w dt).
-    static void rotate(const TriKin& g, SymTensor& s) noexcept {
+    [[gnu::always_inline]] static void rotate(const TriKin& g, SymTensor& s) noexcept {
         // cos 2 phi and sin 2 phi, exactly orthogonal
         const real th = g.spin, d = 1 / (1 + th * th);
         const real c2 = (1 - th * th) * d, s2 = 2 * th * d;
@@ -101,7 +101,7 @@ struct ZoneKernel {
     /// 1/2, i.e. -(w / 4) sigma e_k (w the geometry weight), added to the zone's corners
     /// I, J, K.
     template <int I, int J, int K>
-    static void corner_forces(const TriKin& g, const SymTensor& s, real* fx, real* fy) noexcept {
+    [[gnu::always_inline]] static void corner_forces(const TriKin& g, const SymTensor& s, real* fx, real* fy) noexcept {
         const real c = 0.25 * g.wgt;
         const real f0x = c * (s.xx * g.ex0 + s.xy * g.ey0), f0y = c * (s.xy * g.ex0 + s.yy * g.ey0);
         const real f1x = c * (s.xx * g.ex1 + s.xy * g.ey1), f1y = c * (s.xy * g.ex1 + s.yy * g.ey1);
