@@ -157,8 +157,9 @@ TEST_CASE("Mohr-Coulomb: the in-line S13 return is the ordered search's and land
 }
 
 TEST_CASE("Mohr-Coulomb: the zone update is update() on each of the four triangles", "[fdm][mc]") {
-    // the zone loop's update_zone() (the four square roots in one vector operation)
-    // against update() triangle by triangle, on random states elastic and yielding
+    // the zone loop's update_zone() (for a zone that yielded, the four square roots in
+    // one vector operation) against update() triangle by triangle, on random states
+    // elastic and yielding
     const MohrCoulomb::params par{.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .dilation = 5, .tension = 3e3};
     const MohrCoulomb::prepared prep = MohrCoulomb::prepare(par);
     std::mt19937_64 rng(5);
@@ -169,6 +170,8 @@ TEST_CASE("Mohr-Coulomb: the zone update is update() on each of the four triangl
     for (int i = 0; i < n; ++i) {
         SymTensor s[4], de[4], r[4];
         MohrCoulomb::state a[4], b[4];
+        // half the zones yielded in the last step: update_zone's vector path; else its scalar one
+        if (i % 2 != 0) a[i % 4].flags = b[i % 4].flags = MohrCoulomb::shear_now | MohrCoulomb::shear_past;
         for (int k = 0; k < 4; ++k) {
             const real p = 100e3 * (u(rng) + 0.9), q = (20e3 + 0.5 * std::abs(p)) * (u(rng) + 1);
             s[k] = {-p + q * u(rng), -p + q * u(rng), -p + q * u(rng), q * u(rng)};

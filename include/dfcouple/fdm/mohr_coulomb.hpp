@@ -216,11 +216,17 @@ public:
         update_impl<true>(p, st, s, de);
     }
     /// update() on the four triangles of a zone (fdm::ZoneKernel calls it when a model
-    /// offers it): the same operations per triangle, but the four square roots of the
-    /// in-plane radii in one vector operation (IEEE, as the scalar one) instead of four
-    /// queued on the divider, which the divisions of the returns share.
+    /// offers it): the same operations per triangle, but for a zone that yielded in the
+    /// last step the four square roots of the in-plane radii in one vector operation
+    /// (IEEE, as the scalar one) instead of four queued on the divider, which the
+    /// divisions of the returns share. (A zone that stayed elastic stays on the scalar
+    /// path: there the packing costs more than the one square root per triangle.)
     [[gnu::always_inline]] static void update_zone(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
         using V4 = Eigen::Array<real, 4, 1>;
+        if (((st[0].flags | st[1].flags | st[2].flags | st[3].flags) & (shear_now | tension_now)) == 0) {
+            for (int k = 0; k < 4; ++k) update_impl<true>(p, st[k], s[k], de[k]);
+            return;
+        }
         for (int k = 0; k < 4; ++k) trial(p, s[k], de[k]);
         const V4 q(radius2(s[0]), radius2(s[1]), radius2(s[2]), radius2(s[3]));
         const V4 rad = q.sqrt();
