@@ -5,14 +5,28 @@
 // discretization. Cases (family "<material>_t<threads>", case "<family>_<n>"):
 //
 //   elastic      fdm::Elastic
-//   mc           fdm::MohrCoulomb c = 10 kPa, phi = 30 (the yardstick's; few zones yield)
-//   mc_yield     fdm::MohrCoulomb c = 0, phi = 10: K_a = 0.70 > K0 = 0.43, so nearly
-//                every zone yields (the yield_fraction field reports it)
+//   mc           fdm::MohrCoulomb c = 10 kPa, phi = 30 (the yardstick's; no zone yields)
+//   mc_yield     fdm::MohrCoulomb c = 0, phi = 10, every zone yielding at every step:
+//                the geostatic stress at the active limit (sigma_xx = K_a sigma_yy,
+//                K_a = 1 / N_phi = 0.70; sigma_zz halfway, the intermediate one) and a
+//                slow uniform oedometric compression (the top moved down at 1e-5 H per
+//                second, the nodes started on the linear velocity profile, so nothing
+//                waits for a wave): the elastic trial heads for K0 = 0.43 < K_a, out of
+//                the cone, in every triangle (yield_fraction; yield_fraction_min below)
 //
 // each with 1 and 2 OpenMP threads (omp_set_num_threads; a build without OpenMP runs
 // 1 thread only). Every case is a fresh domain stepped for a warm-up, then timed
-// (bench::repeat, the fastest loop). Extra fields: ns_per_zone_step, yield_fraction,
-// speedup (2 threads over 1, same case), load (the 1-minute load average).
+// (bench::repeat, the fastest loop). Extra fields: ns_per_zone_step, yield_fraction
+// (of the last timed step), speedup (2 threads over 1, same case), load (the 1-minute
+// load average).
+//
+// Then, on one thread, the three cases interleaved (the machine's speed drifts by tens
+// of percent within minutes, so separate cases do not compare): per size one domain
+// of each, warmed up, then rounds of a timed chunk of steps of each in turn; a line per
+// size (case "interleaved_<n>") with the median ns per zone-step of each over the
+// rounds, the ratios of the medians to elastic's (mc_ratio, mc_yield_ratio) and the
+// least yield fraction of mc_yield over every step of its warm-up and after every
+// chunk (yield_fraction_min).
 //
 // In the same run the yardstick is compiled (g++ -O3 -march=native, into a temporary
 // folder) and run on the same grid right after our elastic single-thread case of each
@@ -68,6 +82,19 @@ void set_up(Domain& d) {
     d.set_gravity(Vec2(0, -9.81));
 }
 
+// mc_yield's start: the geostatic stress at the active limit, the top moved down and
+// every node on the linear velocity profile of a uniform compression (1e-5 / s).
+template <class Domain>
+void start_yielding(Domain& d, const fdm::MohrCoulomb::params& p, std::size_t n) {
+    const real H = static_cast<real>(n), ka = 1 / p.n_phi(), gamma = rho * 9.81, rate = 1e-5;
+    d.initialize_stress([&](const Vec2& c) {
+        const real syy = -gamma * (H - c.y());
+        return SymTensor{ka * syy, syy, 0.5 * (1 + ka) * syy, 0};
+    });
+    d.prescribe_velocity("top", Vec2(0, -rate * H), fdm::Fix::y);
+    for (std::size_t i = 0; i < d.node_count(); ++i) d.set_node_velocity(i, Vec2(0, -rate * d.node_position(i).y()));
+}
+
 template <class Domain>
 double yield_fraction(const Domain& d) {
     if constexpr (std::is_same_v<typename Domain::constitutive_type, fdm::MohrCoulomb>) {
@@ -88,7 +115,7 @@ struct Result {
 // warm: steps before timing (lets the MC cases reach their plastic state).
 template <class Domain>
 Result run_case(const std::string& material, const typename Domain::params& mat, std::size_t n, int threads,
-                std::int64_t steps, std::int64_t warm) {
+                std::int64_t steps, std::int64_t warm, bool yielding = false) {
 #ifdef _OPENMP
     omp_set_num_threads(threads);
 #endif
@@ -98,6 +125,8 @@ Result run_case(const std::string& material, const typename Domain::params& mat,
             bench::Timer wall;
             Domain d(square_grid(n), mat, rho);
             set_up(d);
+            if constexpr (std::is_same_v<typename Domain::constitutive_type, fdm::MohrCoulomb>)
+                if (yielding) start_yielding(d, mat, n);
             const real dt = 0.9 * d.critical_dt();
             for (std::int64_t s = 0; s < warm; ++s) d.step(dt);
             bench::Timer loop;
@@ -118,6 +147,55 @@ Result run_case(const std::string& material, const typename Domain::params& mat,
                             .loop_s = rep.best.loop_s,
                             .wall_s = rep.best.wall_s};
     return out;
+}
+
+// The interleaved comparison on one thread (see the header): median ns per zone-step
+// of each case over `rounds` rounds of `chunk` steps each.
+struct Interleaved {
+    double elastic = 0, mc = 0, mc_yield = 0, yield_min = 1;
+};
+Interleaved interleaved(std::size_t n, const fdm::Elastic::params& el, const fdm::MohrCoulomb::params& mc,
+                        const fdm::MohrCoulomb::params& mcy, int rounds, std::int64_t chunk) {
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    fdm::Domain<fdm::Elastic> de(square_grid(n), el, rho);
+    fdm::Domain<fdm::MohrCoulomb> dm(square_grid(n), mc, rho), dy(square_grid(n), mcy, rho);
+    set_up(de);
+    set_up(dm);
+    set_up(dy);
+    start_yielding(dy, mcy, n);
+    const real dte = 0.9 * de.critical_dt(), dtm = 0.9 * dm.critical_dt(), dty = 0.9 * dy.critical_dt();
+    Interleaved r;
+    for (std::int64_t s = 0; s < chunk; ++s) {  // warm-up; mc_yield's fraction checked at every step
+        de.step(dte);
+        dm.step(dtm);
+        dy.step(dty);
+        r.yield_min = std::min(r.yield_min, yield_fraction(dy));
+    }
+    std::vector<double> te, tm, ty;
+    const double zs = static_cast<double>(n * n) * static_cast<double>(chunk);
+    auto timed = [&](auto& d, real dt) {
+        bench::Timer t;
+        for (std::int64_t s = 0; s < chunk; ++s) d.step(dt);
+        return 1e9 * t.seconds() / zs;
+    };
+    for (int k = 0; k < rounds; ++k) {
+        te.push_back(timed(de, dte));
+        tm.push_back(timed(dm, dtm));
+        ty.push_back(timed(dy, dty));
+        r.yield_min = std::min(r.yield_min, yield_fraction(dy));
+    }
+    bench::do_not_optimize(de.unbalanced_force_ratio() + dm.unbalanced_force_ratio() + dy.unbalanced_force_ratio());
+    const auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t k = v.size() / 2;
+        return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+    };
+    r.elastic = median(te);
+    r.mc = median(tm);
+    r.mc_yield = median(ty);
+    return r;
 }
 
 // The yardstick: build once, run per size; its rate from "-> R zone-steps/s".
@@ -220,7 +298,7 @@ int main(int argc, char** argv) {
                     r = run_case<fdm::Domain<fdm::Elastic>>(material, el, n, th, steps, warm);
                 else
                     r = run_case<fdm::Domain<fdm::MohrCoulomb>>(material, material == "mc" ? mc : mcy, n, th,
-                                                                steps, material == "mc" ? warm : 4 * warm);
+                                                                steps, warm, material == "mc_yield");
                 const double rate = r.rec.rate();
                 if (th == 1) rate1 = rate;
                 bench::JsonLine j = bench::record(r.rec);
@@ -236,6 +314,32 @@ int main(int argc, char** argv) {
                 }
             }
         }
+    }
+    for (const std::size_t n : sizes) {
+        // rounds of about 1e6 zone-steps per case (2.5e5 quick)
+        const std::int64_t chunk = static_cast<std::int64_t>((quick ? 2.5e5 : 1e6) / static_cast<double>(n * n)) + 1;
+        const int rounds = quick ? 5 : 9;
+        const Interleaved r = interleaved(n, el, mc, mcy, rounds, chunk);
+        bench::JsonLine()
+            .add("bench", bench_name)
+            .add("code", "dfcouple")
+            .add("case", fmt::format("interleaved_{}", n))
+            .add("n", static_cast<std::int64_t>(n * n))
+            .add("steps", chunk)
+            .add("rounds", rounds)
+            .add("threads", 1)
+            .add("elastic_ns", r.elastic)
+            .add("mc_ns", r.mc)
+            .add("mc_yield_ns", r.mc_yield)
+            .add("mc_ratio", r.mc / r.elastic)
+            .add("mc_yield_ratio", r.mc_yield / r.elastic)
+            .add("yield_fraction_min", r.yield_min)
+            .add("load", bench::load_average())
+            .print();
+        bench::note("interleaved {}x{}, 1 thread, medians of {} rounds: elastic {:.1f}, mc {:.1f} ({:.2f}x), mc_yield "
+                    "{:.1f} ({:.2f}x, yield >= {:.1f} %) ns/zone-step\n",
+                    n, n, rounds, r.elastic, r.mc, r.mc / r.elastic, r.mc_yield, r.mc_yield / r.elastic,
+                    100 * r.yield_min);
     }
     bench::JsonLine().add("ratio_vs_yardstick_200", ratio200).print();
     return 0;
