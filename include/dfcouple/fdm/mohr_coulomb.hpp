@@ -34,9 +34,10 @@
 // one takes the return its trial points to (S13, else the edge or corner it breaks
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
-// The zone loop hands over a zone's four triangles at once (update_zone(): their four
-// square roots in one vector operation); the return onto S13 alone, the one most
-// yielding trials take, is made in line, every other one out of line.
+// The zone loop hands over a zone's four triangles at once (update_zone(): for a zone
+// that yielded, their four square roots in one vector operation, the four inverses in
+// another); the return onto S13 alone, the one most yielding trials take, is made in
+// line, every other one out of line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
@@ -217,9 +218,9 @@ public:
     }
     /// update() on the four triangles of a zone (fdm::ZoneKernel calls it when a model
     /// offers it): the same operations per triangle, but for a zone that yielded in the
-    /// last step the four square roots of the in-plane radii in one vector operation
-    /// (IEEE, as the scalar one) instead of four queued on the divider, which the
-    /// divisions of the returns share. (A zone that stayed elastic stays on the scalar
+    /// last step the four square roots of the in-plane radii and their four inverses
+    /// (for the returns) in one vector operation each (IEEE, as the scalar ones) instead
+    /// of eight queued on the divider. (A zone that stayed elastic stays on the scalar
     /// path: there the packing costs more than the one square root per triangle.)
     [[gnu::always_inline]] static void update_zone(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
         using V4 = Eigen::Array<real, 4, 1>;
@@ -230,7 +231,8 @@ public:
         for (int k = 0; k < 4; ++k) trial(p, s[k], de[k]);
         const V4 q(radius2(s[0]), radius2(s[1]), radius2(s[2]), radius2(s[3]));
         const V4 rad = q.sqrt();
-        for (int k = 0; k < 4; ++k) lane<true>(p, st[k], s[k], rad[k]);
+        const V4 irad = (rad > 0).select(rad.inverse(), V4::Zero());
+        for (int k = 0; k < 4; ++k) lane<true, true>(p, st[k], s[k], rad[k], irad[k]);
     }
     /// The same update with FLAC's ordered search alone (every return tried in FLAC's
     /// order until one is admissible, no shortcut): the reference update() is checked against.
@@ -293,6 +295,11 @@ private:
     // in-line S13 return, else the out-of-line one.
     template <bool Shortcut>
     [[gnu::always_inline]] static void lane(const prepared& p, state& st, SymTensor& s, real rad) noexcept {
+        lane<Shortcut, false>(p, st, s, rad, 0);
+    }
+    // The same with 1 / rad given (GivenInverse) or found when needed.
+    template <bool Shortcut, bool GivenInverse>
+    [[gnu::always_inline]] static void lane(const prepared& p, state& st, SymTensor& s, real rad, real irad_given) noexcept {
         const Principal pr = principal(s, rad);
         const Vec3& sig = pr.sig;
         const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
@@ -311,7 +318,7 @@ private:
             // principal order and below the cut-off (fast_shear's first return, the same
             // arithmetic).
             if (!viol_t) {
-                const real irad = rad > 0 ? 1 / rad : 0;
+                const real irad = GivenInverse ? irad_given : rad > 0 ? 1 / rad : 0;
                 const real lam = f13 * p.inv13;
                 const Vec3 x{sig[0] - lam * p.dm13[0], sig[1] - lam * p.dm13[1], sig[2] - lam * p.dm13[2]};
                 if (p.s13 && lam >= 0 && x[0] <= x[1] && x[1] <= x[2] && x[2] <= p.st_cut) {
