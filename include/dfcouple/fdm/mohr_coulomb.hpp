@@ -34,6 +34,10 @@
 // one takes the return its trial points to (S13, else the edge or corner it breaks
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
+// The zone loop hands over a zone's four triangles at once (update_zone(): for a zone
+// that yielded, their four square roots in one vector operation, the four inverses in
+// another); the return onto S13 alone, the one most yielding trials take, is made in
+// line, every other one out of line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
@@ -45,6 +49,8 @@
 #include <limits>
 #include <numbers>
 #include <utility>
+
+#include <Eigen/Core>
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
@@ -167,6 +173,9 @@ public:
         real st_cut = 0;  ///< the tension cut-off in effect (infinity: none)
         bool has_t = false;
         real aP = 0, sP = 0;  ///< FLAC's bisector h between shear and tension
+        real inv13 = 0;       ///< sys[0] (S13 alone): its inverted 1x1 system, D m, usable
+        Vec3 dm13{};
+        bool s13 = false;
         std::array<Surface, 6> surf{};
         std::array<System, 9> sys{};  ///< the returns of flac_sets
     };
@@ -195,14 +204,35 @@ public:
         }};
         for (std::size_t q = 0; q < flac_sets.size(); ++q) c.sys[q] = system(c, flac_sets[q]);
         c.gam13 = deviatoric_norm(c.surf[S13].m);
+        c.inv13 = c.sys[0].inv[0][0];
+        c.dm13 = c.sys[0].dm[0];
+        c.s13 = c.sys[0].active;
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update(prepare(p), st, s, de);
     }
 
-    static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+    [[gnu::always_inline]] static void update(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update_impl<true>(p, st, s, de);
+    }
+    /// update() on the four triangles of a zone (fdm::ZoneKernel calls it when a model
+    /// offers it): the same operations per triangle, but for a zone that yielded in the
+    /// last step the four square roots of the in-plane radii and their four inverses
+    /// (for the returns) in one vector operation each (IEEE, as the scalar ones) instead
+    /// of eight queued on the divider. (A zone that stayed elastic stays on the scalar
+    /// path: there the packing costs more than the one square root per triangle.)
+    [[gnu::always_inline]] static void update_zone(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
+        using V4 = Eigen::Array<real, 4, 1>;
+        if (((st[0].flags | st[1].flags | st[2].flags | st[3].flags) & (shear_now | tension_now)) == 0) {
+            for (int k = 0; k < 4; ++k) update_impl<true>(p, st[k], s[k], de[k]);
+            return;
+        }
+        for (int k = 0; k < 4; ++k) trial(p, s[k], de[k]);
+        const V4 q(radius2(s[0]), radius2(s[1]), radius2(s[2]), radius2(s[3]));
+        const V4 rad = q.sqrt();
+        const V4 irad = (rad > 0).select(rad.inverse(), V4::Zero());
+        for (int k = 0; k < 4; ++k) lane<true, true>(p, st[k], s[k], rad[k], irad[k]);
     }
     /// The same update with FLAC's ordered search alone (every return tried in FLAC's
     /// order until one is admissible, no shortcut): the reference update() is checked against.
@@ -219,12 +249,20 @@ public:
         int kz = 2;
         real hd = 0, rad = 0;
     };
-    [[nodiscard]] static Principal principal(const SymTensor& s) noexcept {
+    [[nodiscard]] static Principal principal(const SymTensor& s) noexcept { return principal(s, radius(s)); }
+    /// The in-plane radius sqrt(((xx - yy) / 2)^2 + xy^2) (sqrt, not hypot: stresses are
+    /// far from overflow, and hypot costs several times more).
+    [[nodiscard]] static real radius(const SymTensor& s) noexcept { return std::sqrt(radius2(s)); }
+    [[nodiscard]] static real radius2(const SymTensor& s) noexcept {
+        const real hd = (s.xx - s.yy) / 2;
+        return hd * hd + s.xy * s.xy;
+    }
+    /// principal(s) with its radius rad = radius(s) given.
+    [[nodiscard]] static Principal principal(const SymTensor& s, real rad) noexcept {
         Principal r;
         const real cen = (s.xx + s.yy) / 2;
         r.hd = (s.xx - s.yy) / 2;
-        // sqrt, not hypot: stresses are far from overflow, and hypot costs several times more
-        r.rad = std::sqrt(r.hd * r.hd + s.xy * s.xy);
+        r.rad = rad;
         const real lo = cen - r.rad, hi = cen + r.rad, zz = s.zz;
         r.kz = zz >= hi ? 2 : zz >= lo ? 1 : 0;
         r.sig = {r.kz == 0 ? zz : lo, r.kz == 1 ? zz : r.kz == 0 ? lo : hi, r.kz == 2 ? zz : hi};
@@ -240,35 +278,76 @@ private:
     };
 
     template <bool Shortcut>
-    static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
-        // Elastic trial.
-        {
-            const real l = p.lambda * (de.xx + de.yy + de.zz);
-            s.xx += l + p.G2 * de.xx;
-            s.yy += l + p.G2 * de.yy;
-            s.zz += l + p.G2 * de.zz;
-            s.xy += p.G2 * de.xy;
-        }
-        // cleared only when set: most zones stay elastic (or plastic) step after step, and
-        // an unchanged state line is not written back
-        if ((st.flags & (shear_now | tension_now)) != 0) st.flags &= static_cast<std::uint8_t>(~(shear_now | tension_now));
-        const Principal pr = principal(s);
+    [[gnu::always_inline]] static void update_impl(const prepared& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
+        trial(p, s, de);
+        const real rad = radius(s);
+        lane<Shortcut>(p, st, s, rad);
+    }
+    // Elastic trial.
+    [[gnu::always_inline]] static void trial(const prepared& p, SymTensor& s, const SymTensor& de) noexcept {
+        const real l = p.lambda * (de.xx + de.yy + de.zz);
+        s.xx += l + p.G2 * de.xx;
+        s.yy += l + p.G2 * de.yy;
+        s.zz += l + p.G2 * de.zz;
+        s.xy += p.G2 * de.xy;
+    }
+    // The update of an elastic trial s with its in-plane radius rad given: the test, the
+    // in-line S13 return, else the out-of-line one.
+    template <bool Shortcut>
+    [[gnu::always_inline]] static void lane(const prepared& p, state& st, SymTensor& s, real rad) noexcept {
+        lane<Shortcut, false>(p, st, s, rad, 0);
+    }
+    // The same with 1 / rad given (GivenInverse) or found when needed.
+    template <bool Shortcut, bool GivenInverse>
+    [[gnu::always_inline]] static void lane(const prepared& p, state& st, SymTensor& s, real rad, real irad_given) noexcept {
+        const Principal pr = principal(s, rad);
         const Vec3& sig = pr.sig;
         const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + p.cohesion);
-        const bool viol_s = -sig[0] + p.nphi * sig[2] - p.kc > tol;
-        const bool viol_t = p.has_t && sig[2] - p.st_cut > tol;
-        if (!viol_s && !viol_t) return;  // elastic: the common case of a zone below yield
-        plastic<Shortcut>(p, st, s, pr, tol, viol_t && (!viol_s || sig[2] - p.st_cut + p.aP * (sig[0] - p.sP) > 0));
+        const real f13 = -sig[0] + p.nphi * sig[2] - p.kc;
+        const bool viol_s = f13 > tol;
+        const bool viol_t = sig[2] - p.st_cut > tol;  // st_cut = infinity: no cut-off, never
+        // the flags of the last update cleared, each state written once
+        const auto flags = static_cast<std::uint8_t>(st.flags & ~(shear_now | tension_now));
+        if (!viol_s && !viol_t) {  // elastic: the common case of a zone below yield
+            // written only when changed: most zones stay elastic (or plastic) step after step
+            if (flags != st.flags) st.flags = flags;
+            return;
+        }
+        if constexpr (Shortcut) {
+            // The common yielding trial, in line: shear alone, onto S13, keeping the
+            // principal order and below the cut-off (fast_shear's first return, the same
+            // arithmetic).
+            if (!viol_t) {
+                const real irad = GivenInverse ? irad_given : rad > 0 ? 1 / rad : 0;
+                const real lam = f13 * p.inv13;
+                const Vec3 x{sig[0] - lam * p.dm13[0], sig[1] - lam * p.dm13[1], sig[2] - lam * p.dm13[2]};
+                if (p.s13 && lam >= 0 && x[0] <= x[1] && x[1] <= x[2] && x[2] <= p.st_cut) {
+                    st.flags = flags | shear_now | shear_past;
+                    st.plastic_shear += lam * p.gam13;
+                    to_xy(pr, x, irad, s);
+                    return;
+                }
+            }
+        }
+        st.flags = flags;
+        s = plastic<Shortcut>(p, st, s);
     }
 
-    // The return of a trial that violates a surface, its flags, and the stress back in x-y.
-    // Kept out of line: inlined into the zone loop it would make every elastic zone pay
-    // for the registers it needs.
+    // The return of a trial s that violates a surface (but not plainly S13's: update()
+    // makes that one in line), its flags, and the stress back in x-y. Kept out of line:
+    // inlined into the zone loop it would make every elastic zone pay for the registers
+    // it needs. It takes the trial alone and finds its principal stresses and test again:
+    // the zone loop keeps nothing in memory for it (an object whose address is handed
+    // here is spilled on every path, and the in-line return's scalar stores into it
+    // stalled the vector copy after them: store forwarding).
     template <bool Shortcut>
-    [[gnu::noinline]] static void plastic(const prepared& c, state& st, SymTensor& s, const Principal& pr, real tol,
-                        bool tension_first) noexcept {
+    [[gnu::noinline]] static SymTensor plastic(const prepared& c, state& st, SymTensor s) noexcept {
+        const Principal pr = principal(s);
         const Vec3& sig = pr.sig;
         const real nphi = c.nphi, kc = c.kc, t = c.st_cut;
+        const real tol = 1e-12 * (std::abs(sig[0]) + std::abs(sig[2]) + c.cohesion);
+        const bool viol_s = -sig[0] + nphi * sig[2] - kc > tol, viol_t = sig[2] - t > tol;
+        const bool tension_first = viol_t && (!viol_s || sig[2] - t + c.aP * (sig[0] - c.sP) > 0);
         if constexpr (Shortcut) {
             Vec3 x;
             real gamma = 0;
@@ -282,14 +361,14 @@ private:
                 }
                 if (te) st.flags |= tension_now | tension_past;
                 to_xy(pr, x, s);
-                return;
+                return s;
             }
         }
         const std::array<real, 6> F{-sig[0] + nphi * sig[2] - kc, -sig[0] + nphi * sig[1] - kc,
                                     -sig[1] + nphi * sig[2] - kc, sig[2] - t, sig[1] - t, sig[0] - t};
         Return r;
         if (!(Shortcut && shortcut(c, sig, F, tol, tension_first, r))) r = ordered_return(c, sig, F, tol, tension_first);
-        if (!r.have) return;  // nothing solvable (cannot happen for valid params)
+        if (!r.have) return s;  // nothing solvable (cannot happen for valid params)
         if (r.shear) {
             st.flags |= shear_now | shear_past;
             st.plastic_shear += deviatoric_norm(r.eps);
@@ -297,6 +376,7 @@ private:
         if (r.tension) st.flags |= tension_now | tension_past;
 
         to_xy(pr, r.x, s);
+        return s;
     }
 
     // Back to x-y from returned principal stresses x: the principal directions are kept.
@@ -306,6 +386,16 @@ private:
         // the new radius over the trial's scales (hd, xy): one division (it shares the
         // divider with the square roots)
         const real k = pr.rad > 0 ? r2 / pr.rad : 0;
+        s.xx = pr.rad > 0 ? c2 + k * pr.hd : c2 + r2;
+        s.yy = pr.rad > 0 ? c2 - k * pr.hd : c2 - r2;
+        s.xy = k * s.xy;
+        s.zz = pr.kz == 2 ? x[2] : pr.kz == 1 ? x[1] : x[0];
+    }
+    // The same with 1 / rad given (0 when rad = 0).
+    static void to_xy(const Principal& pr, const Vec3& x, real irad, SymTensor& s) noexcept {
+        const real lo = pr.kz == 0 ? x[1] : x[0], hi = pr.kz == 2 ? x[1] : x[2];
+        const real c2 = (lo + hi) / 2, r2 = (hi - lo) / 2;
+        const real k = r2 * irad;
         s.xx = pr.rad > 0 ? c2 + k * pr.hd : c2 + r2;
         s.yy = pr.rad > 0 ? c2 - k * pr.hd : c2 - r2;
         s.xy = k * s.xy;
