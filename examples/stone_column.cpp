@@ -53,6 +53,7 @@ struct Options {
     std::vector<double> diameters{0.040};
     double settlement = 0.015;
     std::string geometry = "axisymmetric";
+    std::string outer = "wall";
     std::string out = "out/stone_column";
     double checkpoint_every = 0;  // m of settlement; 0: none
     std::string restart;
@@ -246,7 +247,8 @@ int run(const Options& opt, double D) {
         js.print("{}\"{}\":{}", first ? "" : ",", name, spec.*field);
         first = false;
     }
-    js.print(",\"seed\":{},\"pebbles_per_grain\":{}}}}}\n", spec.seed, spec.pebbles_per_grain);
+    js.print(",\"seed\":{},\"pebbles_per_grain\":{},\"outer_boundary\":\"{}\"}}}}\n", spec.seed,
+             spec.pebbles_per_grain, spec.outer_boundary == scenes::OuterBoundary::membrane ? "membrane" : "wall");
     js.close();
     return balance.force <= 1e-12 && balance.moment <= 1e-12 && balance.power <= 1e-12 ? 0 : 1;
 }
@@ -262,6 +264,13 @@ int main(int argc, char** argv) try {
     app.add_option("--settlement", opt.settlement, "target platen settlement (m)")->capture_default_str();
     app.add_option("--geometry", opt.geometry, "axisymmetric (the unit cell) or plane (a plane-strain strip)")
         ->check(CLI::IsMember({"axisymmetric", "plane"}))
+        ->capture_default_str();
+    app.add_option("--outer", opt.outer,
+                   "the clay's outer boundary: wall (smooth rigid, the unit cell) or membrane (a radial pressure "
+                   "--outer-pressure over the geostatic K0 gamma z, the laboratory cell)")
+        ->check(CLI::IsMember({"wall", "membrane"}))
+        ->capture_default_str();
+    app.add_option("--outer-pressure", s.outer_pressure, "membrane: the cell pressure over the geostatic one (Pa)")
         ->capture_default_str();
     app.add_option("--rate", s.rate, "platen speed (m/s)")->capture_default_str();
     app.add_option("--thickness", s.slice_thickness, "DEM slice thickness t (m)")->capture_default_str();
@@ -299,6 +308,7 @@ int main(int argc, char** argv) try {
         ->capture_default_str();
     app.add_option("--twin-settlement", opt.twin_settlement, "the twin's platen settlement (m)")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
+    s.outer_boundary = opt.outer == "membrane" ? scenes::OuterBoundary::membrane : scenes::OuterBoundary::rigid_wall;
 
     if (!(opt.settlement > 0)) fail_input("--settlement", opt.settlement, "must be > 0");
     if (!(opt.checkpoint_every >= 0)) fail_input("--checkpoint-every", opt.checkpoint_every, "must be >= 0");

@@ -146,3 +146,40 @@ TEST_CASE("stone column: bad specs are refused before anything is built", "[scen
     s.fine_depth = 1;
     CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.fine_depth"));
 }
+
+TEST_CASE("stone column: the membrane boundary balances the clay's geostatic stress; the wall holds", "[scene][stone_column]") {
+    // plane strain: the outer nodes' x-force is the boundary pressure against the zones'
+    // sigma_xx = K0 gamma z (no hoop term), which the membrane's depth-wise pressure
+    // balances exactly on a rectangular mesh (edge midpoints at the zones' centroid depths)
+    scenes::StoneColumnSpec s = coarse();
+    s.outer_boundary = scenes::OuterBoundary::membrane;
+    scenes::StoneColumn<fdm::PlaneStrain> cell(s);
+    auto& soil = cell.scene().soil();
+    soil.step(0.5 * soil.critical_dt());
+    const auto& outer = soil.mesh().node_group("right");
+    const real p_max = s.k0 * s.clay_unit_weight * s.height;
+    real worst = 0;
+    for (std::size_t i : outer) {
+        const real y = soil.node_position(i).y();
+        if (y > -1e-9 || y < -s.height + 1e-9) continue;  // the corners also carry the base and the free top
+        worst = std::max(worst, std::abs(soil.node_force(i).x()));
+        CHECK(!soil.is_fixed(i, 0));
+    }
+    CHECK(worst <= 1e-9 * p_max * s.zone_size);
+    // a pressure above the geostatic one pushes the outer nodes inward
+    s.outer_pressure = 10e3;
+    scenes::StoneColumn<fdm::PlaneStrain> pushed(s);
+    auto& soil2 = pushed.scene().soil();
+    soil2.step(0.5 * soil2.critical_dt());
+    for (std::size_t i : soil2.mesh().node_group("right"))
+        if (soil2.node_position(i).y() < -1e-9 && soil2.node_position(i).y() > -s.height + 1e-9)
+            CHECK(soil2.node_force(i).x() < 0);
+    // the rigid wall: the outer nodes stay at x = b
+    Cell wall(coarse());
+    (void)wall.install(1e-3, 100);
+    for (int k = 0; k < 100; ++k) wall.advance();
+    for (std::size_t i : wall.scene().soil().mesh().node_group("right"))
+        CHECK(wall.scene().soil().node_displacement(i).x() == 0);
+    s.outer_pressure = -1;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.outer_pressure"));
+}

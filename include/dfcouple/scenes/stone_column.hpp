@@ -65,6 +65,12 @@
 
 namespace dfcouple::scenes {
 
+/// The clay's outer boundary: a smooth rigid wall (the unit cell of a column in a group),
+/// or a membrane: a radial pressure outer_pressure + K0 gamma z (the laboratory cell's
+/// flexible membrane at its pressure, over the clay's own geostatic horizontal stress,
+/// so that outer_pressure = 0 leaves the initial state in equilibrium).
+enum class OuterBoundary : int { rigid_wall = 0, membrane = 1 };
+
 struct StoneColumnSpec {
     // the cell (m)
     real column_diameter = 0.040;  ///< D
@@ -74,6 +80,7 @@ struct StoneColumnSpec {
     real clay_E = 4e6, clay_nu = 0.4, clay_cu = 20e3;
     real clay_unit_weight = 15e3;  ///< gamma (N/m^3); density gamma / g
     real k0 = 0.4 / 0.6;           ///< geostatic K0 (nu / (1 - nu), one-dimensional elastic loading)
+    real outer_pressure = 0;       ///< membrane: the cell pressure over the geostatic one (Pa)
     real zone_size = 0.005;        ///< zone size at the column edge and down to fine_depth (m)
     real radial_growth = 1.1;      ///< ratio of successive zone widths outward from the column (1: uniform)
     real fine_depth = 0.2;         ///< depth of uniform zones below the surface (m): the bulging zone and more
@@ -95,6 +102,7 @@ struct StoneColumnSpec {
     /// Grains: 1, discs; 2, touching pairs of the packing's discs become rigid clumps;
     /// 3, pairs and triples (dem/grouping.hpp). The pebbles keep the discs' sizes.
     int pebbles_per_grain = 3;
+    OuterBoundary outer_boundary = OuterBoundary::rigid_wall;
 
     void validate() const {
         require_positive("StoneColumnSpec.column_diameter", column_diameter);
@@ -129,6 +137,10 @@ struct StoneColumnSpec {
         require_non_negative("StoneColumnSpec.gravity", gravity);
         require_positive("StoneColumnSpec.rate", rate);
         if (!(safety > 0 && safety <= 1)) fail_input("StoneColumnSpec.safety", safety, "must lie in (0, 1]");
+        require_non_negative("StoneColumnSpec.outer_pressure", outer_pressure);
+        if (outer_boundary != OuterBoundary::rigid_wall && outer_boundary != OuterBoundary::membrane)
+            fail_input("StoneColumnSpec.outer_boundary", static_cast<int>(outer_boundary),
+                       "must be rigid_wall (0) or membrane (1)");
         if (pebbles_per_grain < 1 || pebbles_per_grain > 3)
             fail_input("StoneColumnSpec.pebbles_per_grain", pebbles_per_grain, "must be 1 (discs), 2 or 3 (clumps)");
     }
@@ -144,6 +156,7 @@ struct StoneColumnSpec {
             {"clay_cu", &StoneColumnSpec::clay_cu},
             {"clay_unit_weight", &StoneColumnSpec::clay_unit_weight},
             {"k0", &StoneColumnSpec::k0},
+            {"outer_pressure", &StoneColumnSpec::outer_pressure},
             {"zone_size", &StoneColumnSpec::zone_size},
             {"radial_growth", &StoneColumnSpec::radial_growth},
             {"fine_depth", &StoneColumnSpec::fine_depth},
@@ -204,8 +217,8 @@ inline std::pair<std::vector<real>, std::vector<real>> clay_coordinates(const St
 }
 
 // a field added to the spec must be listed in real_fields(), or a restart would not check it
-static_assert(sizeof(StoneColumnSpec) ==
-                  StoneColumnSpec::real_fields().size() * sizeof(real) + 2 * sizeof(std::uint64_t),
+static_assert(sizeof(StoneColumnSpec) == StoneColumnSpec::real_fields().size() * sizeof(real) +
+                                              sizeof(std::uint64_t) + 2 * sizeof(int),
               "StoneColumnSpec: every real field must appear in real_fields()");
 
 /// The cell in geometry G (fdm::Axisymmetric, the unit cell; fdm::PlaneStrain, a strip).
@@ -403,15 +416,31 @@ private:
             fail_input("StoneColumnSpec.pebbles_per_grain", spec_.pebbles_per_grain,
                        fmt::format("differs from the restart file '{}', written with {}", path.string(),
                                    f.pebbles_per_grain));
+        if (f.outer_boundary != spec_.outer_boundary)
+            fail_input("StoneColumnSpec.outer_boundary", static_cast<int>(spec_.outer_boundary),
+                       fmt::format("differs from the restart file '{}', written with {}", path.string(),
+                                   static_cast<int>(f.outer_boundary)));
     }
 
     static SceneType make_scene(const StoneColumnSpec& s) {
         auto [xs, ys] = clay_coordinates(s);
         const real rho = s.clay_unit_weight / (s.gravity > 0 ? s.gravity : 9.81);
-        Clay clay(fdm::rectangle_grid(xs, ys),
-                  {.E = s.clay_E, .nu = s.clay_nu, .cohesion = s.clay_cu, .friction = 0, .dilation = 0}, rho);
+        fdm::Mesh mesh = fdm::rectangle_grid(xs, ys);
+        // the membrane: one edge group an outer edge, each with its depth's pressure
+        std::vector<std::pair<std::string, real>> membrane;
+        if (s.outer_boundary == OuterBoundary::membrane) {
+            const std::vector<fdm::Edge> outer = mesh.edge_group("right");
+            for (std::size_t k = 0; k < outer.size(); ++k) {
+                const real z = -(mesh.node(outer[k].a).y() + mesh.node(outer[k].b).y()) / 2;
+                membrane.emplace_back(fmt::format("membrane_{}", k), s.outer_pressure + s.k0 * rho * s.gravity * z);
+                mesh.add_edge_group(membrane.back().first, {outer[k]});
+            }
+        }
+        Clay clay(std::move(mesh), {.E = s.clay_E, .nu = s.clay_nu, .cohesion = s.clay_cu, .friction = 0, .dilation = 0},
+                  rho);
         clay.fix("bottom", fdm::Fix::xy);
-        clay.fix("right", fdm::Fix::x);
+        if (s.outer_boundary == OuterBoundary::rigid_wall) clay.fix("right", fdm::Fix::x);
+        for (const auto& [group, p] : membrane) clay.add_pressure(group, p);
         clay.set_gravity(Vec2(0, -s.gravity));
         clay.initialize_stress(fdm::geostatic_stress(rho * s.gravity, 0, s.k0));
         const dem::SeriesContactParams pc = contact_params(s);
