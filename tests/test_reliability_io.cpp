@@ -116,3 +116,18 @@ TEST_CASE("a PvdWriter entry whose write failed is not kept", "[io][reliability]
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     CHECK_THAT(text, Contains("step_0.vtp") && Contains("step_2.vtp") && !Contains("step_1.vtp"));
 }
+
+TEST_CASE("a LAMMPS data file declaring more atoms than it can hold is refused before any allocation",
+          "[io][reliability]") {
+    const fs::path dir = test::out_dir("reliability_io");
+    const fs::path p = dir / "forged_count.data";
+    {
+        std::ofstream f(p);
+        f << "forged\n\n1000000000000 atoms\n1 atom types\n\n0 1 xlo xhi\n0 1 ylo yhi\n\nAtoms # sphere\n\n"
+             "1 1 0.02 2600 0.5 0.5 0\n";
+    }
+    const std::string m = message_of<input_error>([&] { (void)dem::read_lammps_data(p); });
+    CHECK_THAT(m, Contains("field 'atoms' = 1000000000000 cannot fit"));
+    CHECK_THAT(m, Contains(p.string()));
+    CHECK_THROWS_AS(dem::read_lammps_data(p), input_error);
+}

@@ -160,6 +160,13 @@ T number(const Where& w, std::string_view token, std::string_view field) {
                                        trim(full.substr(h + 1))));
                 if (!d.discs.empty()) w.fail("a second Atoms section");
                 sec = Section::atoms;
+                // an Atoms row takes at least 14 bytes ("1 1 1 1 0 0 0\n"): a count the file
+                // cannot hold is refused before anything is reserved for it
+                const auto bytes = std::filesystem::file_size(path, ec);
+                if (!ec && static_cast<std::uint64_t>(declared) > bytes / 14)
+                    w.fail(fmt::format("field 'atoms' = {} cannot fit in the file's {} bytes (an Atoms row takes "
+                                       "at least 14)",
+                                       declared, bytes));
                 d.discs.reserve(static_cast<std::size_t>(declared));
             } else {
                 if (d.discs.empty() && declared > 0) w.fail("Velocities section before the Atoms section");
