@@ -294,3 +294,29 @@ TEST_CASE("block on a layer: the hexagonal packing and the oedometric closed for
     REQUIRE_THROWS_WITH(scenes::oedometric_modulus(10e6, 0.5), Catch::Contains("oedometric_modulus nu"));
     REQUIRE_THROWS_WITH(scenes::layer_mesh({.depth = -1}), Catch::Contains("LayerSpec.depth"));
 }
+
+TEST_CASE("an interface wall off its edge is refused before either domain moves, naming the wall and the edge",
+          "[scene][builder]") {
+    Soil soil = soil_with();
+    Dem dem = dem_domain();
+    const Vec2 a = soil.node_position(top(1)), b = soil.node_position(top(0));
+    const std::size_t on = dem.add_wall(a, b);
+    const std::size_t off = dem.add_wall(soil.node_position(top(2)) + Vec2(0, 0.02), a + Vec2(0, 0.02));  // 2 cm up
+    dem.add_disc(Vec2(0.05, h * ny + R), R, rho);
+    EdgeWallInterface<> iface;
+    iface.add(top(1), top(0), on);
+    iface.add(top(2), top(1), off);
+    const Vec2 disc = dem.position(0);
+    try {
+        Coupler<Dem, Soil, EdgeWallInterface<>> c(dem, soil, iface);
+        FAIL("a wall 2 cm off its edge was accepted");
+    } catch (const input_error& e) {
+        const std::string m = e.what();
+        CHECK_THAT(m, Catch::Contains("interface element 1 wall 1") && Catch::Contains("lies 0.02 m off its edge") &&
+                          Catch::Contains(fmt::format("node {}", top(2))));
+    }
+    CHECK(dem.position(0) == disc);
+    // within the tolerance (1 % of the edge) it is accepted
+    dem.set_wall(off, {soil.node_position(top(2)) + Vec2(0, 0.0005), a, Vec2::Zero(), Vec2::Zero()});
+    CHECK_NOTHROW(Coupler<Dem, Soil, EdgeWallInterface<>>(dem, soil, iface));
+}

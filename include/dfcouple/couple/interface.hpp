@@ -7,6 +7,7 @@
 // ShapeFunctionSplit, or OmegaSplit, seed Eqs. 15-23; couple/split.hpp).
 #include <algorithm>
 #include <array>
+#include <concepts>
 #include <span>
 #include <vector>
 
@@ -73,8 +74,28 @@ public:
                             continuum_traits<C>::node_position(c, el.node_a))
                                .norm();
             if (!(L > 0)) fail_input(fmt::format("interface element {} edge length", e), L, "must be > 0");
+            // a wall the discrete side can report must lie on its edge: the first step would
+            // otherwise snap it there silently, moving the particles' contacts with it
+            if constexpr (requires { { d.wall(el.wall) } -> std::convertible_to<const WallKinematics&>; }) {
+                const WallKinematics& w = d.wall(el.wall);
+                const Vec2 xa = continuum_traits<C>::node_position(c, el.node_a);
+                const Vec2 xb = continuum_traits<C>::node_position(c, el.node_b);
+                const real off = std::max((w.a - xa).norm(), (w.b - xb).norm());
+                if (!(off <= wall_tolerance * L))
+                    fail_input(fmt::format("interface element {} wall {}", e, el.wall),
+                               fmt::format("({:.6g}, {:.6g}) - ({:.6g}, {:.6g})", w.a.x(), w.a.y(), w.b.x(), w.b.y()),
+                               fmt::format("lies {:.3g} m off its edge from node {} ({:.6g}, {:.6g}) to node {} ({:.6g}, {:.6g}) (more "
+                                           "than {} of the edge's length {:.3g} m): place the wall on its edge",
+                                           off, el.node_a, xa.x(), xa.y(), el.node_b, xb.x(), xb.y(), wall_tolerance,
+                                           L));
+            }
         }
     }
+
+    /// How far a wall's ends may lie from its edge's nodes when the interface is checked,
+    /// as a fraction of the edge's length (a wall set one step before its nodes moved on
+    /// is off by v dt, far less).
+    static constexpr real wall_tolerance = 0.01;
 
     /// How much a wall's contact stiffness k (of the discrete slice) stiffens its nodes:
     /// the slice factor, the largest over the edge's two nodes (1/t in plane strain, r/t
