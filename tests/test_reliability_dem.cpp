@@ -270,3 +270,30 @@ TEST_CASE("run_to_equilibrium reports a coupled run that has not settled as not 
     CHECK(r.fdm_ratio == s.soil().unbalanced_force_ratio());
     CHECK((r.dem_ratio > 1e-6 || r.fdm_ratio > 1e-6));
 }
+
+TEST_CASE("coincident discs and a disc centred on a wall get a defined contact, not none", "[dem][reliability]") {
+    using D = dem::Domain<LinearContact>;
+    const LinearContact::params law{1e5, 5e4, 0.5, 0};
+    {  // two discs at one point: the normal is +x from the first, the overlap the sum of the radii
+        D d(law);
+        d.add_disc(Vec2(0, 0), 0.01, 2600);
+        d.add_disc(Vec2(0, 0), 0.01, 2600);
+        d.compute_forces();
+        CHECK(d.contact_count() == 1);
+        CHECK(d.force(1).x() == Approx(law.kn * 0.02).epsilon(1e-12));  // pushed along +x
+        CHECK(d.force(0).x() == Approx(-law.kn * 0.02).epsilon(1e-12));
+        CHECK(d.force(0).y() == 0);
+        CHECK((d.force(0) + d.force(1)).norm() == 0);
+        d.step(0.5 * d.critical_dt());
+        CHECK(d.position(1).x() > d.position(0).x());  // they part along x
+    }
+    {  // a disc centred on the wall a -> b = +x: the normal is perp(b - a) = +y, the disc pushed to -y
+        D d(law);
+        d.add_wall(Vec2(-1, 0), Vec2(1, 0));
+        d.add_disc(Vec2(0.3, 0), 0.01, 2600);
+        d.compute_forces();
+        CHECK(d.wall_contact_count() == 1);
+        CHECK(d.force(0).y() == Approx(-law.kn * 0.01).epsilon(1e-12));
+        CHECK(d.force(0).x() == Approx(0).margin(1e-12));
+    }
+}

@@ -24,7 +24,8 @@ struct SegmentPoint {
 }
 
 /// Geometry of a disc (centre c, radius r) touching segment a-b.
-/// normal points from the disc centre toward the wall; the contact point lies on the
+/// normal points from the disc centre toward the wall (perp(b - a) for a centre on it,
+/// within 1e-12 r); the contact point lies on the
 /// wall (the closest point of the segment), so one point serves the particle's torque
 /// and the split of the wall load onto the edge nodes.
 struct DiscSegmentContact {
@@ -43,10 +44,16 @@ struct DiscSegmentContact {
     DiscSegmentContact out;
     out.xi = q.xi;
     out.point = q.point;
-    if (dist >= r || dist <= 0) return out;  // apart, or centre on the wall (normal undefined)
+    if (!(dist < r)) return out;  // apart
     out.touching = true;
     out.overlap = r - dist;
-    out.normal = d / dist;
+    // a centre on the wall (within 1e-12 r: the projection's round-off) has no direction
+    // to it: the normal is then the wall's left normal perp(b - a), so the disc is pushed
+    // to the wall's right (documented, deterministic; a contact is never missed)
+    const Vec2 e = b - a;
+    out.normal = dist > 1e-12 * r                ? Vec2(d / dist)
+                 : e.squaredNorm() > 0           ? Vec2(perp(e) / e.norm())
+                                                 : Vec2(Vec2::UnitX());
     return out;
 }
 

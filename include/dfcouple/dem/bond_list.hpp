@@ -156,8 +156,7 @@ struct BondList {
         for (Bond& b : bonds) {
             const Vec2 d = P.px(b.j) - P.px(b.i);
             const real dist = d.norm();
-            if (!(dist > 0)) continue;  // coincident centres: normal undefined
-            const Vec2 n = d / dist;
+            const Vec2 n = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());  // coincident: +x, as the pass
             const real overlap = P.pr(b.i) + P.pr(b.j) - dist;
             const index_t bi = P.pbody(b.i), bj = P.pbody(b.j);
             Vec2 ai, aj;

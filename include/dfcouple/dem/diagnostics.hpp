@@ -121,9 +121,9 @@ template <class Law>
                                      const PairContact<Law>& c) noexcept {
     const Vec2 d = P.px(c.j) - P.px(c.i);
     const real dist = d.norm();
-    if (!(dist > 0)) return 0;
     Vec2 ai, aj;
-    ContactKinematics k = P.pair_kinematics(c.i, c.j, Vec2(d / dist), pair_overlap<Law>(P, c), ai, aj);
+    const Vec2 n = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());  // coincident: +x, as the pass
+    ContactKinematics k = P.pair_kinematics(c.i, c.j, n, pair_overlap<Law>(P, c), ai, aj);
     k.displacement = Vec2::Zero();
     typename Law::state s = c.s;
     return Law::force(law, s, k).normal;

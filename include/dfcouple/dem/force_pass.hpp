@@ -226,7 +226,7 @@ private:
                 const real reach = R[c.i] + R[c.j];
                 const real d2 = d.squaredNorm();
                 const std::uint8_t flags = FL[q];
-                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(d2 > 0) & unsigned(!(flags & bonded_bit));
+                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
                 hit[nh] = static_cast<std::uint8_t>(q - q0);
                 nh += touch;
                 // touching at the last pass, not now: one comparison, no branch on `touch`
@@ -241,7 +241,9 @@ private:
                 const real ri = R[bi], rj = R[bj];
                 const real reach = ri + rj;
                 const real dist = std::sqrt(d.squaredNorm());
-                const Vec2 n = d / dist;
+                // two coincident centres: the normal is +x from the pair's first disc
+                // (deterministic, docs/dem.md); a contact is never missed
+                const Vec2 n = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());
                 const real overlap = reach - dist;
                 // arms si n and -sj n: the spins add along t = perp(n) only
                 const real si = ri - 0.5 * overlap, sj = rj - 0.5 * overlap;
@@ -325,12 +327,12 @@ private:
             const Vec2 d = X[c.j] - X[c.i];
             const real reach = R[c.i] + R[c.j];
             const real d2 = d.squaredNorm();
-            if (d2 >= reach * reach || d2 <= 0) {
+            if (d2 >= reach * reach) {
                 if (flags & touching_bit) open(P, s, c, FL[q], d, d2, sink);
                 continue;
             }
             const real dist = std::sqrt(d2);
-            const Vec2 n = d / dist;
+            const Vec2 n = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());  // coincident: +x, as for discs
             const real overlap = reach - dist;
             const index_t bi = P.pebbles.body[c.i], bj = P.pebbles.body[c.j];
             Vec2 ai, aj;
