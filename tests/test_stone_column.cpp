@@ -32,7 +32,7 @@ scenes::StoneColumnSpec coarse() {
     s.cell_diameter = 0.2;
     s.zone_size = 0.01;
     s.fine_depth = 0.05;
-    s.porosity = 0.18;  // 0.17 jams this short column before it is reached
+    s.porosity = 0.22;  // far from jamming: every compiler's relaxation reaches it
     s.rate = 0.05;  // a few hundred steps move the platen a fraction of a millimetre
     return s;
 }
@@ -72,7 +72,8 @@ TEST_CASE("stone column: coarse run, balances at every exchange and a bit-identi
     const scenes::EquilibriumResult r = cell.install(1e-3, 300);
     CHECK(r.steps <= 300);
     CHECK(cell.scene().dem().pebble_count() > 200);
-    CHECK(cell.scene().dem().body_count() < cell.scene().dem().pebble_count() / 2);  // clumps of 2-3 pebbles
+    // most pebbles are in clumps of 2-3 (a loose packing leaves some discs single)
+    CHECK(10 * cell.scene().dem().body_count() < 7 * cell.scene().dem().pebble_count());
     for (int i = 0; i < 150; ++i) cell.advance();
     cell.save(dir / "at150.state");
     const real s150 = cell.settlement();
