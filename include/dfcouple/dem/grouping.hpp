@@ -2,7 +2,7 @@
 // Grouping the discs of a packing into clumps (PFC's "clumps from balls"): touching
 // discs become one rigid body of 2 or 3 pebbles in place, so that an installed packing
 // of discs turns into a packing of angular grains at the same porosity and with no
-// new overlap. It owns the choice of groups only; the caller adds the bodies.
+// new overlap. It owns the choice of groups and adding them to a domain as bodies.
 //
 // Two discs touch when their gap is at most `touch` x the smaller radius. Discs are
 // taken in index order (so the groups are deterministic for a given packing); each
@@ -20,6 +20,7 @@
 
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/clump.hpp"
 
 namespace dfcouple::dem {
 
@@ -95,6 +96,26 @@ namespace dfcouple::dem {
         groups.push_back(std::move(g));
     }
     return groups;
+}
+
+/// Adds the packing's discs to domain d (a dem::Domain) as the groups of
+/// group_touching_discs: a single disc as a disc, a group as a rigid clump in place (its
+/// template in the world frame, its centroid where it is), each of density rho.
+/// Returns the number of bodies added.
+template <class Domain>
+std::size_t add_grouped_discs(Domain& d, std::span<const Vec2> centres, std::span<const real> radii, int max_pebbles,
+                              real rho, real touch = 0.05) {
+    const auto groups = group_touching_discs(centres, radii, max_pebbles, touch);
+    for (const auto& g : groups) {
+        if (g.size() == 1) {
+            d.add_disc(centres[g[0]], radii[g[0]], rho);
+            continue;
+        }
+        ClumpTemplate shape;
+        for (std::size_t k : g) shape.pebbles.push_back({centres[k], radii[k]});
+        d.add_clump(shape, union_properties(shape.pebbles).centroid, 0, rho);
+    }
+    return groups.size();
 }
 
 }  // namespace dfcouple::dem

@@ -59,7 +59,6 @@
 #include "dfcouple/contact/linear_contact.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
-#include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/damping.hpp"
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/grouping.hpp"
@@ -567,15 +566,7 @@ private:
     void add_discs() {
         d_.reserve(packing_.centres.size());
         solid_ = 0;
-        for (const auto& g : dem::group_touching_discs(packing_.centres, packing_.radii, spec_.pebbles_per_grain)) {
-            if (g.size() == 1) {
-                d_.add_disc(packing_.centres[g[0]], packing_.radii[g[0]], spec_.grain_density);
-            } else {
-                dem::ClumpTemplate shape;
-                for (std::size_t k : g) shape.pebbles.push_back({packing_.centres[k], packing_.radii[k]});
-                d_.add_clump(shape, dem::union_properties(shape.pebbles).centroid, 0, spec_.grain_density);
-            }
-        }
+        (void)dem::add_grouped_discs(d_, packing_.centres, packing_.radii, spec_.pebbles_per_grain, spec_.grain_density);
         for (std::size_t k = 0; k < packing_.centres.size(); ++k)
             solid_ += std::numbers::pi * packing_.radii[k] * packing_.radii[k];
         d_.compute_forces();  // the packing's contacts into the stiffness sums of the first step

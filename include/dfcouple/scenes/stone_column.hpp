@@ -50,7 +50,6 @@
 #include "dfcouple/couple/slice.hpp"
 #include "dfcouple/couple/split.hpp"
 #include "dfcouple/dem/damping.hpp"
-#include "dfcouple/dem/clump.hpp"
 #include "dfcouple/dem/domain.hpp"
 #include "dfcouple/dem/grouping.hpp"
 #include "dfcouple/dem/packing.hpp"
@@ -264,16 +263,7 @@ public:
         packing_ = dem::pack_by_expansion(ps, spec_.porosity);
         Grains& d = scene_.dem();
         d.reserve(packing_.centres.size());
-        for (const auto& g : dem::group_touching_discs(packing_.centres, packing_.radii, spec_.pebbles_per_grain)) {
-            if (g.size() == 1) {
-                d.add_disc(packing_.centres[g[0]], packing_.radii[g[0]], spec_.grain_density);
-                continue;
-            }
-            // a clump in place: the template in the world frame, its centroid where it is
-            dem::ClumpTemplate shape;
-            for (std::size_t k : g) shape.pebbles.push_back({packing_.centres[k], packing_.radii[k]});
-            d.add_clump(shape, dem::union_properties(shape.pebbles).centroid, 0, spec_.grain_density);
-        }
+        (void)dem::add_grouped_discs(d, packing_.centres, packing_.radii, spec_.pebbles_per_grain, spec_.grain_density);
         d.compute_forces();  // the packing's contacts into the stiffness sums before the first step is chosen
         // 1. the grains settle alone against the clay's boundary held still: the clay is in
         //    its geostatic equilibrium, and a DEM step costs less than half a coupled one
