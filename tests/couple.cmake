@@ -13,3 +13,5 @@ dfcouple_add_compile_test(NAME static.dem_missing_wall_stiffness SOURCE static/d
 dfcouple_add_compile_test(NAME static.contact_law_may_throw SOURCE static/contact_law_may_throw.cpp
   WILL_FAIL REGEX "contact_computes_force" LABELS couple)
 dfcouple_add_catch(NAME couple.state FILTER "[couple][state]" LABELS couple)
+# tests/test_reliability_couple.cpp: a refused coupled step changes nothing (docs/reliability.md).
+dfcouple_add_catch(NAME couple.reliability FILTER "[couple][reliability]" LABELS couple)
