@@ -4,7 +4,9 @@
 //   - stdout carries one JSON object per line (JsonLine, record(), ratio_record());
 //   - human text goes to stderr (note());
 //   - loop_s is the stepping loop alone, timed on steady_clock (Timer, repeat());
-//   - threads is OMP_NUM_THREADS (env_threads(), 1 when unset).
+//   - threads is OMP_NUM_THREADS (env_threads(), 1 when unset);
+//   - `--quick` on the command line asks for the quick set (parse_quick(), quick()):
+//     fewer or smaller cases, every result line marked "quick": true.
 // No JSON library: the builder below writes flat objects of strings, numbers,
 // booleans and null, which is all a result line holds.
 #include <algorithm>
@@ -131,6 +133,33 @@ private:
     std::vector<Field> fields_;
 };
 
+// ------------------------------------------------------------------ quick runs
+
+/// Whether this run is the quick set (`--quick`, see parse_quick()). One flag per
+/// process: a bench is either quick or full from its first line to its last.
+inline bool& quick_flag() noexcept {
+    static bool q = false;
+    return q;
+}
+[[nodiscard]] inline bool quick() noexcept { return quick_flag(); }
+
+/// Takes every "--quick" out of argv (argc shrinks, argv[argc] stays null) and sets
+/// quick() when there was one, so that a bench parses the rest of its arguments as
+/// before. Returns quick().
+inline bool parse_quick(int& argc, char** argv) {
+    int out = 1;
+    for (int a = 1; a < argc; ++a) {
+        if (std::string_view(argv[a]) == "--quick") {
+            quick_flag() = true;
+        } else {
+            argv[out++] = argv[a];
+        }
+    }
+    argc = out;
+    argv[argc] = nullptr;
+    return quick();
+}
+
 // ------------------------------------------------------------------ result lines
 
 inline constexpr double no_error = std::numeric_limits<double>::quiet_NaN();
@@ -171,6 +200,7 @@ struct Record {
         .add("wall_s", r.wall_s)
         .add("rate", r.rate())
         .add("error", r.error);
+    if (quick()) j.add("quick", true);  // full runs keep their lines as they were
     return j;
 }
 
@@ -193,6 +223,7 @@ struct Record {
         .add("peer", peer.code)
         .add("ours_rate", ro)
         .add("peer_rate", rp);
+    if (quick()) j.add("quick", true);
     return j;
 }
 

@@ -36,8 +36,9 @@
 //   loop_s           all coupled timed steps; wall_s the whole case, set-up included
 //   received_over_weight  vertical load the layer received / the block's weight
 //
-// Usage: bench_coupled_block [quick] [threads]   (quick: shorter settle, fewer steps and
-// rounds; threads: that thread count alone instead of 1 and 2)
+// Usage: bench_coupled_block [--quick|quick] [threads]   (quick: shorter settle, fewer
+// steps and rounds, every line "quick": true; threads: that thread count alone instead
+// of 1 and 2)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -230,16 +231,16 @@ void run_case(int threads, const Plan& plan) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-    bool quick = false;
+    bool quick = bench::parse_quick(argc, argv);
     int only = 0;  // a thread count given on the command line: run that one alone
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
-        if (arg == "quick") {
-            quick = true;
+        if (arg == "quick") {  // the older spelling of --quick
+            quick = bench::quick_flag() = true;
         } else if (const int t = std::atoi(arg.c_str()); t > 0) {
             only = t;
         } else {
-            std::fprintf(stderr, "bench_coupled_block: unknown argument '%s' (usage: [quick] [threads])\n", argv[a]);
+            std::fprintf(stderr, "bench_coupled_block: unknown argument '%s' (usage: [--quick] [threads])\n", argv[a]);
             return 2;
         }
     }

@@ -21,6 +21,10 @@
 // Every case is a fresh scene; it runs repeatedly (bench::repeat) and loop_s is
 // the fastest run's loop. n = 1 (one particle), so rate = steps / loop_s in
 // coupled steps (windows) per second; dofs and dem_steps come as extra fields.
+//
+// Usage: bench_coupler [--quick]   (quick: substeps 1 and 4 only, each case repeated
+// at least twice and for 0.05 s of loops instead of 5 times and 0.4 s; the same
+// reference; every line "quick": true)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -146,9 +150,15 @@ std::string token(double x) { return fmt::format("{:g}", x); }
 
 }  // namespace
 
-int main() try {
+int main(int argc, char** argv) try {
     const bench::Timer total;
-    const bench::RepeatPolicy policy{5, 2000, 0.4};
+    const bool quick = bench::parse_quick(argc, argv);
+    if (argc > 1) {
+        std::fprintf(stderr, "bench_coupler: unknown argument '%s' (usage: [--quick])\n", argv[1]);
+        return 2;
+    }
+    const bench::RepeatPolicy policy = quick ? bench::RepeatPolicy{2, 200, 0.05} : bench::RepeatPolicy{5, 2000, 0.4};
+    const std::vector<int> substeps = quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16};
     bench::note("bench_coupler: disc on a spring-supported wall (M = {} kg, K = {:g} N/m, m = {} kg, kn = {:g} N/m), "
                 "threads {}\n",
                 P.node_mass, P.anchor, m, kn, threads);
@@ -160,7 +170,7 @@ int main() try {
                 std::sqrt(md.omega2), T, md.ratio, periods);
     bench::note("{:>9} {:>5} {:>11} {:>7} {:>11} {:>11} {:>11} {:>6}\n", "substeps", "f", "dt (s)", "steps", "error",
                 "loop (s)", "steps/s", "runs");
-    for (int n : {1, 4, 16}) {
+    for (int n : substeps) {
         for (double f : {0.05, 0.1, 0.2, 0.4, 0.8}) {
             PeriodRun first;
             bool have_first = false;
@@ -220,7 +230,7 @@ int main() try {
         bool reference;
     };
     std::vector<Case> cases{{1, h_ref, true}};
-    for (int n : {1, 4, 16})
+    for (int n : substeps)
         for (double h : hs) cases.push_back({n, h, false});
 
     Vec2 J_ref = Vec2::Zero();

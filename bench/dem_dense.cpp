@@ -17,6 +17,8 @@
 // mean): a shared machine's speed drifts by tens of percent over minutes, and runs of
 // the sizes one after another would chart the drift; last {"ratio_vs_lammps_40k": R}.
 //
+// Usage: bench_dem_dense [--quick]   (quick: the 10 000-disc packing alone, both codes,
+// so ratio_vs_lammps_40k is null; result lines "quick": true)
 // Environment: DFCOUPLE_DENSE_STEPS (default 5000), DFCOUPLE_DENSE_160K=1,
 // DFCOUPLE_PEERS (the peers' directory; default ../shared/peers from the repository
 // root, or /work/shared/peers), DFCOUPLE_LAMMPS (the binary, default lmp),
@@ -309,11 +311,18 @@ void print_run(const bench::Record& rec, const EndState& e, std::optional<double
 
 }  // namespace
 
-int main() try {
+int main(int argc, char** argv) try {
+    const bool quick = bench::parse_quick(argc, argv);
+    if (argc > 1) {
+        std::fprintf(stderr, "bench_dem_dense: unknown argument '%s' (usage: [--quick]; the rest is environment)\n",
+                     argv[1]);
+        return 2;
+    }
     const fs::path peers = peers_dir();
     const long steps = std::stol(env_or("DFCOUPLE_DENSE_STEPS", "5000"));
-    std::vector<long> sizes{10000, 40000};
-    if (env_or("DFCOUPLE_DENSE_160K", "0") == "1") sizes.push_back(160000);
+    // quick: the smallest packing alone (so no interleaved sizes, no 40 000-disc thread run)
+    std::vector<long> sizes = quick ? std::vector<long>{10000} : std::vector<long>{10000, 40000};
+    if (!quick && env_or("DFCOUPLE_DENSE_160K", "0") == "1") sizes.push_back(160000);
     if (const char* s = std::getenv("DFCOUPLE_DENSE_N"); s && *s) sizes = {std::stol(s)};
     const bool with_lammps = env_or("DFCOUPLE_DENSE_NO_LAMMPS", "0") != "1";
     const int repeats = std::max(1, std::stoi(env_or("DFCOUPLE_DENSE_REPEAT", "1")));

@@ -18,6 +18,9 @@
 // n = 1 or 2 bodies. Every run bypasses the Domain's stable-step guard (f may exceed its
 // DomainOptions::safety); a run that goes unstable is written with error null and
 // "unstable": true.
+//
+// Usage: bench_dem_impact [--quick]   (quick: f in {0.01, 0.1, 0.5, 0.8}, the timing-corrected
+// cases only, fewer repeats; every line "quick": true)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -116,8 +119,17 @@ Outcome run(Scene s, double kn, double mu, double zeta, double v, double theta, 
 
 }  // namespace
 
-int main() try {
-    const std::vector<double> factors{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.5, 0.6, 0.8, 0.95};
+int main(int argc, char** argv) try {
+    const bool quick = bench::parse_quick(argc, argv);
+    if (argc > 1) {
+        std::fprintf(stderr, "bench_dem_impact: unknown argument '%s' (usage: [--quick])\n", argv[1]);
+        return 2;
+    }
+    const std::vector<double> factors = quick ? std::vector<double>{0.01, 0.1, 0.5, 0.8}
+                                              : std::vector<double>{0.005, 0.01, 0.02, 0.05, 0.1, 0.2,
+                                                                    0.4,   0.5,  0.6,  0.8,  0.95};
+    const bench::RepeatPolicy policy = quick ? bench::RepeatPolicy{.min_runs = 2, .max_runs = 10, .min_total_s = 0.005}
+                                             : bench::RepeatPolicy{.min_runs = 3, .max_runs = 50, .min_total_s = 0.02};
     constexpr int phases = 8;  // contact onsets at 0, 1/8, ..., 7/8 of a step
     const double v = 0.5;
     bench::note("{:<22} {:>5} {:>7} {:>10} {:>10} {:>10} {:>9}\n", "case", "f", "steps", "mean err", "max err",
@@ -140,7 +152,7 @@ int main() try {
                     const double each = t.seconds() / phases;
                     return bench::Timing{each, each};
                 },
-                bench::RepeatPolicy{.min_runs = 3, .max_runs = 50, .min_total_s = 0.02});
+                policy);
             double mean = 0, mx = 0, second = 0, steps = 0;
             bool unstable = false;
             for (const Outcome& o : out) {
@@ -174,6 +186,7 @@ int main() try {
         }
     };
     for (bool corrected : {true, false}) {
+    if (quick && !corrected) break;  // the plain (uncorrected) cases are the full run's comparison
     timing_correction = corrected;
     const std::string suffix = corrected ? "" : "_plain";
     // normal impacts: restitution, and the contact duration as the second error

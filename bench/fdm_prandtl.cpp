@@ -13,9 +13,12 @@
 //
 //   bench_fdm_prandtl [max zones across the half footing, default 40]
 //   (meshes of 4, 6, 8, 12, 16, 24, 32, 40 zones across, up to the maximum)
+//   bench_fdm_prandtl --quick [max]   (quick: up to 6 zones across unless given, the
+//   families physical and mass_scaled; every line "quick": true)
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <string>
@@ -76,7 +79,17 @@ Run run(std::size_t zones_footing, bool mass_scaling, real per_edge_zone) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    const std::size_t max_nf = argc > 1 ? static_cast<std::size_t>(std::strtoul(argv[1], nullptr, 10)) : 40;
+    const bool quick = bench::parse_quick(argc, argv);
+    std::size_t max_nf = quick ? 6 : 40;
+    if (argc > 1) {
+        char* end = nullptr;
+        const unsigned long v = std::strtoul(argv[1], &end, 10);
+        if (end == argv[1] || *end != '\0' || v < 4) {
+            std::fprintf(stderr, "bench_fdm_prandtl: max zones across '%s' must be an integer >= 4\n", argv[1]);
+            return 2;
+        }
+        max_nf = static_cast<std::size_t>(v);
+    }
     const real reference = (2 + std::numbers::pi) * c_u;
     const int threads = bench::env_threads();
     bench::note("fdm_prandtl: smooth strip footing, q_ult vs (2 + pi) c_u = {:.6g} Pa\n", reference);
@@ -90,13 +103,13 @@ int main(int argc, char** argv) {
     for (const Mode m : {Mode{"physical", false, 1e-4}, Mode{"mass_scaled", true, 1e-4},
                          Mode{"mass_scaled_fast", true, 4e-4}})
         for (const std::size_t nf : {4, 6, 8, 12, 16, 24, 32, 40}) {
-            if (nf > max_nf) break;
+            if (nf > max_nf || (quick && m.per_edge_zone != 1e-4)) break;
             const bool scaled = m.scaled;
             const Run r = run(nf, scaled, m.per_edge_zone);
             const real err = std::abs(r.q / reference - 1);
             const char* mode = m.name;
-            bench::JsonLine()
-                .add("bench", "fdm_prandtl")
+            bench::JsonLine line;
+            line.add("bench", "fdm_prandtl")
                 .add("code", "dfcouple")
                 .add("case", fmt::format("{}_nf{}", mode, nf))
                 .add("family", mode)
@@ -115,8 +128,9 @@ int main(int argc, char** argv) {
                 .add("settlement", r.settlement)
                 .add("mass_scaling", scaled)
                 .add("settlement_per_step", r.settlement_per_step)
-                .add("load1", bench::load_average())
-                .print();
+                .add("load1", bench::load_average());
+            if (quick) line.add("quick", true);
+            line.print();
             bench::note("{:>17} {:>4} {:>7} {:>8} {:>9.3f} {:>12.6g} {:>8.2f}% {:>8}\n", mode, nf, r.zones, r.steps,
                         r.loop_s, r.q, 100 * err, r.plateau ? "yes" : "NO");
         }
