@@ -6,9 +6,12 @@
 For every benchmark found in the files (the "bench" field of each line):
 
   <bench>_error_vs_time.png  when some line has a numeric "error": relative
-                             error against loop_s, log-log, one series per
-                             (code, case family), each point labelled with the
-                             swept value (the case minus its family prefix);
+                             error against loop_s, log-log, one panel per scene
+                             (pareto_group), one series per (code, case family),
+                             faded; the panel's Pareto front (the points no other
+                             point beats in both error and loop_s) as a black step
+                             line through its points, which carry their swept
+                             value; the cheapest point within 1 % starred;
   <bench>_rate.png           when some line has a numeric "rate": rate against
                              n per (code, family) when n varies, or one bar per
                              case when every line has the same n; "ratio" lines
@@ -17,6 +20,12 @@ For every benchmark found in the files (the "bench" field of each line):
                              per impact (the cost), log-log, normal and oblique
                              impacts in two panels, labelled with the safety
                              factor.
+
+Besides the charts, the fronts go to pareto.json beside the first results file
+(--pareto to choose; merged: benches not given keep their entries): per bench and
+scene the front, the cheapest setting within 1 % error and the lowest error, each
+with its case, error, loop_s and wall_s; pareto.md beside it holds the same as a
+markdown table (--markdown prints it).
 
 A case's family is its "family" field, or else its "case" minus the last
 "_"-separated token. Lines of code "ratio" never enter the error chart or the
@@ -114,43 +123,193 @@ def series_label(key, keys):
     return fam if len({k[0] for k in keys}) == 1 else f"{code}: {fam}"
 
 
+# ------------------------------------------------------------------ Pareto fronts
+
+TIME_KEY = "loop_s"  # the cost of a setting on every error chart and front: its stepping loop
+WITHIN = 0.01        # "within 1 %": error <= 0.01
+
+
+def pareto_group(bench, rec):
+    """The scene a line's error belongs to: a front only compares settings of one scene
+    with one error measure. A line's "scene" field when it has one; else the coupler's
+    two problems (low_mode, impulse: the family minus its _n<substeps>), dem_impact's
+    impact families (the _plain variant, timing correction off, is a setting of the
+    same impact), and for every other bench the bench itself."""
+    sc = rec.get("scene")
+    if isinstance(sc, str) and sc:
+        return sc
+    fam = family(rec)
+    if bench == "coupler":
+        return fam.split("_n", 1)[0]
+    if bench == "dem_impact":
+        return fam[: -len("_plain")] if fam.endswith("_plain") else fam
+    return bench
+
+
+def pareto_front(points):
+    """The points (time, error, rec) that no other point beats in both: sorted by time,
+    each with a lower error than every cheaper one (ties in time: the lower error)."""
+    front, best = [], math.inf
+    for p in sorted(points, key=lambda p: (p[0], p[1])):
+        if p[1] < best:
+            front.append(p)
+            best = p[1]
+    return front
+
+
+def error_points(records):
+    """(time, error, rec) of the lines with a numeric error >= 0 and a time > 0 (no ratio lines)."""
+    out = []
+    for r in records:
+        if r.get("code") == "ratio":
+            continue
+        t, e = number(r.get(TIME_KEY)), number(r.get("error"))
+        if t is not None and e is not None and t > 0 and e >= 0:
+            out.append((t, e, r))
+    return out
+
+
+def point_summary(p):
+    t, e, r = p
+    return {"case": r.get("case"), "code": r.get("code"), "error": e, TIME_KEY: t, "wall_s": number(r.get("wall_s")),
+            "n": r.get("n"), "steps": r.get("steps")}
+
+
+def pareto_summary(bench, records):
+    """{group: {...}} for one bench: its front, the cheapest setting within 1 % and the
+    lowest error, from the lines with an error."""
+    groups = OrderedDict()
+    for p in error_points(records):
+        groups.setdefault(pareto_group(bench, p[2]), []).append(p)
+    out = OrderedDict()
+    for g, pts in groups.items():
+        front = pareto_front(pts)
+        within = [p for p in pts if p[1] <= WITHIN]
+        cheapest = min(within, key=lambda p: (p[0], p[1])) if within else None
+        out[g] = {"time": TIME_KEY, "points": len(pts), "quick": any(p[2].get("quick") is True for p in pts),
+                  "front": [point_summary(p) for p in front],
+                  "cheapest_within_1pct": point_summary(cheapest) if cheapest else None,
+                  "lowest_error": point_summary(front[-1])}
+    return out
+
+
 def plot_error(bench, records, out_dir, labels):
-    recs = [r for r in records if r.get("code") != "ratio"]
-    with_error = [r for r in recs if number(r.get("error")) is not None]
-    if not with_error:
+    """<bench>_error_vs_time.png: error against loop_s, log-log, one panel per scene
+    (pareto_group); each panel's Pareto front as a step line through its points, the
+    other points faded, the cheapest setting within 1 % starred."""
+    pts_all = error_points(records)
+    if not pts_all:
         return None
-    dropped = [r for r in with_error if number(r["error"]) <= 0 or not (number(r.get("loop_s")) or 0) > 0]
-    for r in dropped:
-        print(f"plot_bench.py: {bench}: {r.get('case')}: error {r.get('error')}, loop_s {r.get('loop_s')} "
-              "cannot go on a log scale; left out", file=sys.stderr)
-    ser = series(with_error, "loop_s", "error")
-    if not ser:
-        return None
-    colour, marker, line = styles(ser.keys())
-    fig, ax = plt.subplots(figsize=(7.5, 5.2))
-    for key, pts in ser.items():
-        xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-        ax.plot(xs, ys, marker=marker[key[0]], ls=line[key[0]], color=colour[key[1]], lw=1.2, ms=5,
-                label=series_label(key, list(ser.keys())))
-        if labels:
-            for x, y, rec in pts:
+    for t, e, r in pts_all:
+        if e <= 0:
+            print(f"plot_bench.py: {bench}: {r.get('case')}: error {e} cannot go on a log scale; left out "
+                  "(it still counts for the front)", file=sys.stderr)
+    groups = OrderedDict()
+    for p in pts_all:
+        groups.setdefault(pareto_group(bench, p[2]), []).append(p)
+    ng = len(groups)
+    cols = min(ng, 3)
+    rows = (ng + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(7.5 if cols == 1 else 5.2 * cols, 5.2 if rows == 1 else 4.3 * rows),
+                             squeeze=False)
+    axes = list(axes.flat)
+    for ax in axes[ng:]:
+        ax.set_visible(False)
+    for ax, (g, pts) in zip(axes, groups.items()):
+        recs = [p[2] for p in pts if p[1] > 0]
+        ser = series(recs, TIME_KEY, "error")
+        colour, marker, line = styles(ser.keys())
+        front = pareto_front(pts)
+        on_front = {id(p[2]) for p in front}
+        label_all = labels and len(recs) <= 40
+        for key, sp in ser.items():
+            ax.plot([p[0] for p in sp], [p[1] for p in sp], marker=marker[key[0]], ls=line[key[0]],
+                    color=colour[key[1]], lw=0.8, ms=4, alpha=0.3, label=series_label(key, list(ser.keys())))
+            for x, y, rec in sp:
+                if id(rec) in on_front:
+                    ax.plot([x], [y], marker=marker[key[0]], color=colour[key[1]], ms=6, ls="none",
+                            markeredgecolor="k", markeredgewidth=0.6)
                 text = point_label(rec)
-                if text:
-                    ax.annotate(text, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6.5,
-                                color=colour[key[1]], alpha=0.9)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("loop time, loop_s (s)")
-    ax.set_ylabel("relative error")
-    ax.set_title(f"{bench}: error against loop time")
-    ax.grid(True, which="major", alpha=0.45)
-    ax.grid(True, which="minor", alpha=0.15)
-    ax.legend(fontsize=8, loc="best")
+                if text and (label_all or (labels and id(rec) in on_front)):
+                    ax.annotate(text, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6,
+                                color=colour[key[1]], alpha=0.95 if id(rec) in on_front else 0.35)
+        fpos = [p for p in front if p[1] > 0]
+        if fpos:
+            ax.step([p[0] for p in fpos], [p[1] for p in fpos], where="post", color="k", lw=1.3, alpha=0.8,
+                    label="Pareto front")
+        within = [p for p in pts if p[1] <= WITHIN]
+        if within:
+            c = min(within, key=lambda p: (p[0], p[1]))
+            if c[1] > 0:
+                ax.plot([c[0]], [c[1]], marker="*", ms=14, color="gold", markeredgecolor="k", ls="none",
+                        label=f"cheapest within 1 %: {c[2].get('case')}")
+        ax.axhline(WITHIN, color="0.4", lw=0.7, ls=":")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("loop time, loop_s (s)")
+        ax.set_ylabel("relative error")
+        ax.set_title(g if ng > 1 else f"{bench}: error against loop time", fontsize=9 if ng > 1 else 11)
+        ax.grid(True, which="major", alpha=0.45)
+        ax.grid(True, which="minor", alpha=0.15)
+        ax.legend(fontsize=6 if ng > 1 or len(ser) > 6 else 8, loc="best")
+    if ng > 1:
+        fig.suptitle(f"{bench}: error against loop time; Pareto front per scene (black), others faded; "
+                     "dotted: 1 %", fontsize=10)
     fig.tight_layout()
     path = os.path.join(out_dir, f"{bench}_error_vs_time.png")
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def fmt_num(x, spec=".3g"):
+    return "-" if x is None else format(x, spec)
+
+
+def pareto_markdown(summary):
+    """The table of docs/performance.md: per bench and scene, the cheapest setting within
+    1 % of its reference (loop_s, wall_s) and the lowest error measured."""
+    lines = ["| bench | scene | points (front) | cheapest within 1 % | its error | loop_s (s) | wall_s (s) "
+             "| lowest error (case) |",
+             "|---|---|---:|---|---:|---:|---:|---|"]
+    for bench, groups in summary.items():
+        for g, d in groups.items():
+            c, lo = d["cheapest_within_1pct"], d["lowest_error"]
+            q = " (quick)" if d.get("quick") else ""
+            cheap = f"`{c['case']}`" if c else "none"
+            lines.append(f"| {bench}{q} | {g} | {d['points']} ({len(d['front'])}) | {cheap} | "
+                         f"{fmt_num(c and c['error'])} | {fmt_num(c and c[TIME_KEY])} | {fmt_num(c and c['wall_s'])} | "
+                         f"{fmt_num(lo['error'])} (`{lo['case']}`, {fmt_num(lo[TIME_KEY])} s) |")
+    return "\n".join(lines) + "\n"
+
+
+def write_pareto(benches, path):
+    """Merges the fronts of `benches` into the JSON file `path` (the benches not given keep
+    their entries), writes the markdown table beside it (.md), returns the merged summary."""
+    merged = OrderedDict()
+    if os.path.exists(path):
+        try:
+            with open(path, encoding="utf-8") as f:
+                merged = json.load(f, object_pairs_hook=OrderedDict)
+        except (OSError, json.JSONDecodeError) as e:
+            print(f"plot_bench.py: {path}: unreadable ({e}); rewritten", file=sys.stderr)
+            merged = OrderedDict()
+    for bench, records in benches.items():
+        s = pareto_summary(bench, records)
+        if s:
+            merged[bench] = s
+        else:
+            merged.pop(bench, None)
+    merged = OrderedDict(sorted(merged.items()))
+    tmp = path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(merged, f, indent=1)
+        f.write("\n")
+    os.replace(tmp, path)
+    md = os.path.splitext(path)[0] + ".md"
+    with open(md, "w", encoding="utf-8") as f:
+        f.write(pareto_markdown(merged))
+    return merged
 
 
 def bar_panel(ax, recs, xlabel):
@@ -321,6 +480,10 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "img"),
                     help="output directory (default: docs/img of this repository)")
     ap.add_argument("--no-labels", action="store_true", help="no swept-value labels on the error chart")
+    ap.add_argument("--pareto", default=None,
+                    help="the fronts' JSON summary, merged per bench (default: pareto.json beside the first "
+                         "results file; its markdown table goes to pareto.md beside it)")
+    ap.add_argument("--markdown", action="store_true", help="print the fronts' markdown table on stdout")
     args = ap.parse_args(argv)
 
     benches = load(args.results)
@@ -337,6 +500,12 @@ def main(argv=None):
             if path:
                 rel = os.path.relpath(path)
                 print(f"plot_bench.py: wrote {path if rel.startswith('..') else rel}")
+    pareto = args.pareto or os.path.join(os.path.dirname(os.path.abspath(args.results[0])), "pareto.json")
+    merged = write_pareto(benches, pareto)
+    rel = os.path.relpath(pareto)
+    print(f"plot_bench.py: wrote {pareto if rel.startswith('..') else rel} (and pareto.md)")
+    if args.markdown:
+        print(pareto_markdown(merged), end="")
     return 0
 
 
