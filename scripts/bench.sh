@@ -3,6 +3,10 @@
 #
 #   scripts/bench.sh            every bench/<name>.cpp
 #   scripts/bench.sh coupler    only the named ones
+#   scripts/bench.sh --quick [names]   the quick set: each bench run with --quick,
+#                               results in bench/results/quick/, charts in
+#                               build/bench/quick-img/ (DFCOUPLE_BENCH_IMG), so the
+#                               committed full results and docs/img stay as they are
 #
 # 1. configures a Release build in build/bench (tests and examples off,
 #    benchmarks on) and builds the bench_<name> targets;
@@ -10,7 +14,9 @@
 #    replaces bench/results/<name>.jsonl, its stderr (human text) shows here.
 #    A bench that fails leaves its previous results untouched;
 # 3. draws the charts: /usr/bin/python3 scripts/plot_bench.py <results>...
-#    --out docs/img.
+#    --out docs/img (which also merges the Pareto fronts into
+#    <results dir>/pareto.json and pareto.md).
+# bench/run_all runs this for every bench and then the other chart scripts.
 # dem_dense needs LAMMPS (lmp); it is installed here with apt-get when missing.
 # DFCOUPLE_DENSE_STEPS, DFCOUPLE_DENSE_160K=1: see docs/bench.md.
 # OMP_NUM_THREADS defaults to 1 (what the benches report as "threads" when it
@@ -22,8 +28,23 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build/bench"
 RESULTS="$ROOT/bench/results"
+IMG="$ROOT/docs/img"
 JOBS="${DFCOUPLE_JOBS:-2}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
+
+bench_args=()
+if (($# > 0)) && [[ "$1" == --quick ]]; then
+  shift
+  bench_args=(--quick)
+  RESULTS="$ROOT/bench/results/quick"
+  IMG="${DFCOUPLE_BENCH_IMG:-$BUILD/quick-img}"
+fi
+for arg in "$@"; do
+  if [[ "$arg" == -* ]]; then
+    echo "bench.sh: unknown option '$arg' (usage: scripts/bench.sh [--quick] [name...])" >&2
+    exit 2
+  fi
+done
 
 bash "$ROOT/scripts/setup.sh"
 
@@ -85,9 +106,9 @@ for name in "${names[@]}"; do
   exe="$BUILD/bench/bench_$name"
   out="$RESULTS/$name.jsonl"
   tmp="$out.tmp"
-  echo "bench.sh: running bench_$name (OMP_NUM_THREADS=$OMP_NUM_THREADS)" >&2
+  echo "bench.sh: running bench_$name ${bench_args[*]} (OMP_NUM_THREADS=$OMP_NUM_THREADS)" >&2
   t0=$SECONDS
-  if (cd "$ROOT" && "$exe" >"$tmp") && [[ -s "$tmp" ]]; then
+  if (cd "$ROOT" && "$exe" "${bench_args[@]}" >"$tmp") && [[ -s "$tmp" ]]; then
     mv -f "$tmp" "$out"
     written+=("$out")
     echo "bench.sh: bench_$name: $(wc -l <"$out") lines -> ${out#"$ROOT"/} ($((SECONDS - t0)) s)" >&2
@@ -99,7 +120,7 @@ for name in "${names[@]}"; do
 done
 
 if ((${#written[@]} > 0)); then
-  /usr/bin/python3 "$ROOT/scripts/plot_bench.py" "${written[@]}" --out "$ROOT/docs/img"
+  /usr/bin/python3 "$ROOT/scripts/plot_bench.py" "${written[@]}" --out "$IMG"
 fi
 
 if ((${#failed[@]} > 0)); then
