@@ -21,9 +21,14 @@
 // steps from a multiple of 10, so each stage is the run a direct call with that tol
 // would make); loop_s and wall_s are cumulative, set-up included in wall_s.
 // Case `<split>_r<mm>_z<zones_x>_n<substeps>_tol<tol>`, family `<split>_n<substeps>`.
-// A run that goes unstable (instability_error) or does not converge within max_steps
-// is written with error null and "unstable": true / "converged": false.
+// A run that fails is written with error null: "unstable": true for an instability_error,
+// "refused": true when a domain's stable-step guard refuses the scene's step (an
+// input_error from dem::Domain: with small discs the coupled window, estimated before
+// the contacts form, can exceed the discs' own limit at the first contact), the message
+// in "failure"; "converged": false when max_steps pass first.
 //
+// Full sweep: r in {20, 10, 5} mm, 10, 20, 40 zones across, substeps 1, 2, 4, both
+// splits, except r = 5 mm on 40 zones or with 4 substeps (the dearest settings).
 // Usage: bench_block_accuracy [--quick]   (quick: r in {20, 10} mm, 10 and 20 zones
 // across, substeps 1 and 4; every line "quick": true)
 #include <cmath>
@@ -88,22 +93,28 @@ void run_setting(const char* split_name, const Setting& s, const std::vector<dou
 
     double loop_s = 0;
     std::size_t steps = 0;
-    bool unstable = false, converged = true;
+    bool unstable = false, refused = false, converged = true;
+    std::string failure;
     for (const double tol : tols) {
         scenes::EquilibriumResult eq;
-        if (!unstable && converged) {
+        if (!unstable && !refused && converged) {
             const bench::Timer loop;
             try {
                 eq = scene.run_to_equilibrium({.ratio = tol, .max_steps = max_steps - steps});
+                converged = eq.converged;
             } catch (const instability_error& e) {
                 unstable = true;
-                bench::note("  {} r {} zones {} n {}: unstable: {}\n", split_name, s.r, s.zones_x, s.substeps, e.what());
+                failure = e.what();
+            } catch (const input_error& e) {
+                refused = true;
+                failure = e.what();
             }
             loop_s += loop.seconds();
-            steps += eq.steps;
-            converged = eq.converged;
+            steps = scene.step_count();
+            if (!failure.empty())
+                bench::note("  {} r {} zones {} n {}: {}\n", split_name, s.r, s.zones_x, s.substeps, failure);
         }
-        const bool ok = !unstable && converged;
+        const bool ok = !unstable && !refused && converged;
         const double settlement = ok ? scenes::surface_settlement(scene.soil(), top.nodes) : bench::no_error;
         const std::string family = fmt::format("{}_n{}", split_name, s.substeps);
         bench::Record rec{.bench = bench_name,
@@ -132,11 +143,13 @@ void run_setting(const char* split_name, const Setting& s, const std::vector<dou
             .add("fdm_ratio", eq.fdm_ratio)
             .add("converged", converged)
             .add("unstable", unstable)
+            .add("refused", refused)
+            .add("failure", failure)
             .add("load1", bench::load_average())
             .print();
         bench::note("{:<14} {:>5g} {:>4} {:>3} {:>8g} {:>6} {:>8} {:>10.3e} {:>9.3f}{}\n", split_name, 1e3 * s.r,
                     s.zones_x, s.substeps, tol, discs, steps, rec.error, loop_s,
-                    unstable ? "  unstable" : (converged ? "" : "  not converged"));
+                    unstable ? "  unstable" : refused ? "  refused" : (converged ? "" : "  not converged"));
     }
 }
 
@@ -161,6 +174,9 @@ int main(int argc, char** argv) try {
     for (const double r : radii)
         for (const std::size_t z : zones)
             for (const int n : substeps) {
+                // the 5 mm block (2189 discs) costs 10-60 s a setting: its two cheapest meshes and
+                // substeps only, so that the full sweep stays within a few minutes
+                if (r < 0.0075 && (z > 20 || n > 2)) continue;
                 const Setting s{.r = r, .zones_x = z, .substeps = n};
                 run_setting<ShapeFunctionSplit>("shape", s, tols);
                 run_setting<OmegaSplit>("omega", s, tols);
