@@ -221,12 +221,13 @@ def plot_error(bench, records, out_dir, labels):
         colour, marker, line = styles(ser.keys())
         front = pareto_front(pts)
         on_front = {id(p[2]) for p in front}
-        label_all = labels and len(recs) <= 40
+        sweep = len(recs) <= 40  # few points: lines through each family, every point labelled
+        label_all = labels and sweep
         for key, sp in ser.items():
             # a line joins a family's points in order of cost when the panel is a sweep of a
             # few; beyond 40 points (several swept dimensions per family) it would zigzag
             ax.plot([p[0] for p in sp], [p[1] for p in sp], marker=marker[key[0]],
-                    ls=line[key[0]] if label_all else "none", color=colour[key[1]], lw=0.8, ms=4, alpha=0.3,
+                    ls=line[key[0]] if sweep else "none", color=colour[key[1]], lw=0.8, ms=4, alpha=0.3,
                     label=series_label(key, list(ser.keys())))
             for x, y, rec in sp:
                 if id(rec) in on_front:
