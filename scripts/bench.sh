@@ -49,6 +49,7 @@ done
 bash "$ROOT/scripts/setup.sh"
 
 names=()
+all_benches=0
 if (($# > 0)); then
   for name in "$@"; do
     name="$(basename "$name" .cpp)"
@@ -60,6 +61,7 @@ if (($# > 0)); then
     names+=("$name")
   done
 else
+  all_benches=1
   shopt -s nullglob
   for src in "$ROOT"/bench/*.cpp; do
     names+=("$(basename "$src" .cpp)")
@@ -96,7 +98,14 @@ done
     -DDFCOUPLE_BUILD_EXAMPLES=OFF \
     -DDFCOUPLE_BUILD_BENCH=ON \
     -DDFCOUPLE_WERROR="${DFCOUPLE_WERROR:-ON}"
-  cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+  if ((all_benches)); then
+    # the default target is every bench (tests and examples are off): built in parallel,
+    # where a list of --target goals is built one after another (CMake's top-level
+    # Makefile is .NOTPARALLEL)
+    cmake --build "$BUILD" -j"$JOBS"
+  else
+    cmake --build "$BUILD" -j"$JOBS" --target "${targets[@]}"
+  fi
 } >&2
 
 mkdir -p "$RESULTS"
