@@ -160,6 +160,17 @@ inline bool parse_quick(int& argc, char** argv) {
     return quick();
 }
 
+/// parse_quick() for a bench that takes no other argument: anything else left in
+/// argv is refused (its name on stderr, exit status 2).
+inline bool parse_quick_only(int& argc, char** argv, const char* program) {
+    const bool q = parse_quick(argc, argv);
+    if (argc > 1) {
+        std::fprintf(stderr, "%s: unknown argument '%s' (usage: %s [--quick])\n", program, argv[1], program);
+        std::exit(2);
+    }
+    return q;
+}
+
 // ------------------------------------------------------------------ result lines
 
 inline constexpr double no_error = std::numeric_limits<double>::quiet_NaN();

@@ -157,11 +157,7 @@ void run_setting(const char* split_name, const Setting& s, const std::vector<dou
 
 int main(int argc, char** argv) try {
     const bench::Timer total;
-    const bool quick = bench::parse_quick(argc, argv);
-    if (argc > 1) {
-        std::fprintf(stderr, "bench_block_accuracy: unknown argument '%s' (usage: [--quick])\n", argv[1]);
-        return 2;
-    }
+    const bool quick = bench::parse_quick_only(argc, argv, "bench_block_accuracy");
     const std::vector<double> radii = quick ? std::vector<double>{0.02, 0.01} : std::vector<double>{0.02, 0.01, 0.005};
     const std::vector<std::size_t> zones =
         quick ? std::vector<std::size_t>{10, 20} : std::vector<std::size_t>{10, 20, 40};

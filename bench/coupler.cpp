@@ -152,11 +152,7 @@ std::string token(double x) { return fmt::format("{:g}", x); }
 
 int main(int argc, char** argv) try {
     const bench::Timer total;
-    const bool quick = bench::parse_quick(argc, argv);
-    if (argc > 1) {
-        std::fprintf(stderr, "bench_coupler: unknown argument '%s' (usage: [--quick])\n", argv[1]);
-        return 2;
-    }
+    const bool quick = bench::parse_quick_only(argc, argv, "bench_coupler");
     const bench::RepeatPolicy policy = quick ? bench::RepeatPolicy{2, 200, 0.05} : bench::RepeatPolicy{5, 2000, 0.4};
     const std::vector<int> substeps = quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16};
     bench::note("bench_coupler: disc on a spring-supported wall (M = {} kg, K = {:g} N/m, m = {} kg, kn = {:g} N/m), "

@@ -312,12 +312,7 @@ void print_run(const bench::Record& rec, const EndState& e, std::optional<double
 }  // namespace
 
 int main(int argc, char** argv) try {
-    const bool quick = bench::parse_quick(argc, argv);
-    if (argc > 1) {
-        std::fprintf(stderr, "bench_dem_dense: unknown argument '%s' (usage: [--quick]; the rest is environment)\n",
-                     argv[1]);
-        return 2;
-    }
+    const bool quick = bench::parse_quick_only(argc, argv, "bench_dem_dense");  // the rest is environment
     const fs::path peers = peers_dir();
     const long steps = std::stol(env_or("DFCOUPLE_DENSE_STEPS", "5000"));
     // quick: the smallest packing alone (so no interleaved sizes, no 40 000-disc thread run)

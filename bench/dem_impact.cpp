@@ -120,11 +120,7 @@ Outcome run(Scene s, double kn, double mu, double zeta, double v, double theta, 
 }  // namespace
 
 int main(int argc, char** argv) try {
-    const bool quick = bench::parse_quick(argc, argv);
-    if (argc > 1) {
-        std::fprintf(stderr, "bench_dem_impact: unknown argument '%s' (usage: [--quick])\n", argv[1]);
-        return 2;
-    }
+    const bool quick = bench::parse_quick_only(argc, argv, "bench_dem_impact");
     const std::vector<double> factors = quick ? std::vector<double>{0.01, 0.1, 0.5, 0.8}
                                               : std::vector<double>{0.005, 0.01, 0.02, 0.05, 0.1, 0.2,
                                                                     0.4,   0.5,  0.6,  0.8,  0.95};
