@@ -46,3 +46,7 @@ dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]" LABELS
 # tags [scene][biaxial]): consolidation to sigma3 on all four walls, the sample's force
 # balance, a Mohr-Coulomb band for the peak angle, the analysis of a known curve, bad specs.
 dfcouple_add_catch(NAME scene.biaxial FILTER "[scene][biaxial]" LABELS scene)
+
+# The full policy set switched on but unused against the minimal set (tests/test_minimal_set.cpp,
+# tags [scene][minimal_set]): bit-identical positions, settlement and stresses.
+dfcouple_add_catch(NAME scene.minimal_set FILTER "[scene][minimal_set]" LABELS scene)
