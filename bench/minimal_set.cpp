@@ -228,6 +228,14 @@ Diff compare(const Snapshot& a, const Snapshot& b, double radius) {
     return d;
 }
 
+/// The build may fuse a * b + c into one instruction (-march=native on x86-64 has FMA):
+/// then two instantiations of the same expression can round differently.
+#ifdef __FMA__
+constexpr bool fused_multiply_add = true;
+#else
+constexpr bool fused_multiply_add = false;
+#endif
+
 struct Case {
     const char* name;
     Features f;
@@ -268,10 +276,28 @@ int main(int argc, char** argv) try {
         r->step(z.settle);
         (void)r->take_times();
     }
-    // the identity early (after the settle: round-off has had few steps to grow) and at the end
-    const Snapshot ref_settle = runs[0]->snapshot();
-    std::vector<Diff> at_settle;
-    for (const auto& r : runs) at_settle.push_back(compare(r->snapshot(), ref_settle, z.radius));
+    // the identity of full_unused against minimal as the run goes on: after the settle
+    // and after every round (round-off, where there is any, grows with the steps)
+    const auto identity_line = [&](std::int64_t after) {
+        const Diff d = compare(runs[1]->snapshot(), runs[0]->snapshot(), z.radius);
+        bench::Record rec{.bench = bench_name,
+                          .case_name = fmt::format("{}_identity_{}", quick ? "block_quick" : "block", after),
+                          .family = quick ? "identity_quick" : "identity",
+                          .n = static_cast<std::int64_t>(runs[0]->discs() + runs[0]->zones()),
+                          .steps = after,
+                          .threads = bench::env_threads(),
+                          .error = d.max()};
+        bench::record(rec)
+            .add("max_rel_diff_positions", d.positions)
+            .add("max_rel_diff_settlement", d.settlement)
+            .add("max_rel_diff_stress", d.stress)
+            .add("bit_identical", d.max() == 0)
+            .add("fma", fused_multiply_add)
+            .add("quick", quick)
+            .print();
+        return d;
+    };
+    const Diff at_settle = identity_line(z.settle);
     const std::size_t nv = runs.size();
     // per round and variant: wall and processor time per coupled step; the DEM's and the
     // FDM's shares of the step from the phase account, applied to the processor time (on
@@ -290,6 +316,7 @@ int main(int argc, char** argv) try {
             dem_ns[v].push_back(1e9 * cpu * (pt.discrete / total) / (st * static_cast<double>(runs[v]->discs())));
             fdm_ns[v].push_back(1e9 * cpu * (pt.continuum / total) / (st * static_cast<double>(runs[v]->zones())));
         }
+        (void)identity_line(z.settle + static_cast<std::int64_t>(round + 1) * z.steps);
     }
     const Snapshot ref = runs[0]->snapshot();
     const std::string family = quick ? "block_quick" : "block";
@@ -332,22 +359,22 @@ int main(int argc, char** argv) try {
             .add("bonds", bonds)
             .add("yielding_triangle_share", yielding);
         if (identity) {
-            j.add("settle_max_rel_diff", at_settle[v].max())
-                .add("settle_bit_identical", at_settle[v].max() == 0)
+            j.add("settle_max_rel_diff", v == 0 ? 0.0 : at_settle.max())
                 .add("compared_after_steps", total_steps)
                 .add("max_rel_diff_positions", d.positions)
                 .add("max_rel_diff_settlement", d.settlement)
                 .add("max_rel_diff_stress", d.stress)
-                .add("bit_identical", d.max() == 0);
+                .add("bit_identical", d.max() == 0)
+                .add("fma", fused_multiply_add);
         }
         j.add("quick", quick).add("load1", bench::load_average());
         j.print();
         bench::note("{:13s} {:5d} discs {:5d} zones: {:8.4f} ms/step ({:.3f} x minimal, processor time {:.3f}); DEM {:7.1f} ns/particle-step "
                     "({:.3f}), FDM {:7.1f} ns/zone-step ({:.3f}); bonds {}, yielding {:.3f}; vs minimal: positions "
-                    "{:.3g}, settlement {:.3g}, stress {:.3g} (after the settle: {:.3g})\n",
+                    "{:.3g}, settlement {:.3g}, stress {:.3g} \n",
                     cases[v].name, runs[v]->discs(), runs[v]->zones(), 1e3 * c, c / c0, p / p0, dn, dn / d0, fn, fn / f0,
                     bonds, yielding,
-                    d.positions, d.settlement, d.stress, at_settle[v].max());
+                    d.positions, d.settlement, d.stress);
     }
     return 0;
 } catch (const std::exception& e) {

@@ -20,3 +20,5 @@ dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" L
 dfcouple_add_catch(NAME dem.grouping FILTER "[dem][grouping]" LABELS dem)
 # tests/test_reliability_dem.cpp: provoked faults stop cleanly (docs/reliability.md).
 dfcouple_add_catch(NAME dem.reliability FILTER "[dem][reliability]" LABELS dem)
+# tests/test_stability.cpp: a pile of clumps, its critical step against the measured threshold, refusal and stop.
+dfcouple_add_catch(NAME dem.pile_stability FILTER "[dem][pile_stability]" LABELS dem)

@@ -23,3 +23,7 @@ dfcouple_add_catch(NAME fdm.materials_state FILTER "[fdm][materials][material_st
 dfcouple_add_catch(NAME fdm.materials_bad_input FILTER "[fdm][materials][bad_materials]" LABELS fdm)
 # tests/test_reliability_fdm.cpp: provoked faults stop cleanly (docs/reliability.md).
 dfcouple_add_catch(NAME fdm.reliability FILTER "[fdm][reliability]" LABELS fdm)
+# tests/test_stability.cpp: nearly incompressible clay (nu = 0.45-0.499), the estimate against the
+# measured threshold and the runaway stop; locking of the plain discretization against nu (Lame ring).
+dfcouple_add_catch(NAME fdm.incompressible_step FILTER "[fdm][incompressible_step]" LABELS fdm)
+dfcouple_add_catch(NAME fdm.locking_trend FILTER "[fdm][locking_trend]" LABELS fdm)

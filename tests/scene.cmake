@@ -37,6 +37,8 @@ dfcouple_add_catch(NAME scene.failure_tunnelling FILTER "[scene][failure][tunnel
 dfcouple_add_catch(NAME scene.failure_energy FILTER "[scene][failure][energy]~[slow]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_subcycling FILTER "[scene][failure][subcycling]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABELS scene slow)
+# tests/test_stability.cpp: light interface nodes, the coupled window without its interface term is unsafe.
+dfcouple_add_catch(NAME scene.failure_interface_term FILTER "[scene][failure][interface_term]" LABELS scene)
 
 # The stone column cell, coarse (tests/test_stone_column.cpp, tags [scene][stone_column]):
 # balances at every exchange, bit-identical restart, refused restart files and specs.
