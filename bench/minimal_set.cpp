@@ -105,7 +105,8 @@ public:
     [[nodiscard]] virtual std::size_t discs() const = 0;
     [[nodiscard]] virtual std::size_t zones() const = 0;
     [[nodiscard]] virtual std::size_t bonds() const = 0;
-    [[nodiscard]] virtual double yielding_share() const = 0;  ///< triangles off the elastic branch
+    /// Shares of the triangles yielding in the last update, and that yielded at some update.
+    [[nodiscard]] virtual std::pair<double, double> yielding_share() const = 0;
 };
 
 template <class Grains, class Soil>
@@ -139,12 +140,19 @@ public:
     [[nodiscard]] std::size_t discs() const override { return scene_.dem().body_count(); }
     [[nodiscard]] std::size_t zones() const override { return scene_.soil().zone_count(); }
     [[nodiscard]] std::size_t bonds() const override { return scene_.dem().bond_count(); }
-    [[nodiscard]] double yielding_share() const override {
-        std::size_t yielding = 0;
-        if constexpr (std::is_same_v<typename Soil::constitutive_type, fdm::MohrCoulomb>)
+    [[nodiscard]] std::pair<double, double> yielding_share() const override {
+        std::size_t now = 0, ever = 0;
+        if constexpr (std::is_same_v<typename Soil::constitutive_type, fdm::MohrCoulomb>) {
+            constexpr auto past = fdm::MohrCoulomb::shear_past | fdm::MohrCoulomb::tension_past;
             for (std::size_t q = 0; q < scene_.soil().zone_count(); ++q)
-                for (int t = 0; t < 4; ++t) yielding += scene_.soil().triangle_state(q, t).elastic() ? 0 : 1;
-        return static_cast<double>(yielding) / static_cast<double>(4 * scene_.soil().zone_count());
+                for (int t = 0; t < 4; ++t) {
+                    const auto& st = scene_.soil().triangle_state(q, t);
+                    now += st.elastic() ? 0 : 1;
+                    ever += (st.flags & past) ? 1 : 0;
+                }
+        }
+        const auto all = static_cast<double>(4 * scene_.soil().zone_count());
+        return {static_cast<double>(now) / all, static_cast<double>(ever) / all};
     }
 
 private:
@@ -328,7 +336,7 @@ int main(int argc, char** argv) try {
         const Diff d = compare(s, ref, z.radius);
         const double c = median(coupled[v]), p = median(coupled_cpu[v]), dn = median(dem_ns[v]), fn = median(fdm_ns[v]);
         const std::size_t bonds = runs[v]->bonds();
-        const double yielding = runs[v]->yielding_share();
+        const auto [yielding, yielded] = runs[v]->yielding_share();
         const std::int64_t n = static_cast<std::int64_t>(runs[v]->discs() + runs[v]->zones());
         bench::Record rec{.bench = bench_name,
                           .case_name = fmt::format("{}_{}", family, cases[v].name),
@@ -357,7 +365,8 @@ int main(int argc, char** argv) try {
             .add("fdm_ratio", fn / f0)
             .add("speed_ratio", p0 / p)
             .add("bonds", bonds)
-            .add("yielding_triangle_share", yielding);
+            .add("yielding_triangle_share", yielding)
+            .add("yielded_triangle_share", yielded);
         if (identity) {
             j.add("settle_max_rel_diff", v == 0 ? 0.0 : at_settle.max())
                 .add("compared_after_steps", total_steps)
@@ -370,10 +379,10 @@ int main(int argc, char** argv) try {
         j.add("quick", quick).add("load1", bench::load_average());
         j.print();
         bench::note("{:13s} {:5d} discs {:5d} zones: {:8.4f} ms/step ({:.3f} x minimal, processor time {:.3f}); DEM {:7.1f} ns/particle-step "
-                    "({:.3f}), FDM {:7.1f} ns/zone-step ({:.3f}); bonds {}, yielding {:.3f}; vs minimal: positions "
+                    "({:.3f}), FDM {:7.1f} ns/zone-step ({:.3f}); bonds {}, yielding {:.3f} (ever {:.3f}); vs minimal: positions "
                     "{:.3g}, settlement {:.3g}, stress {:.3g} \n",
                     cases[v].name, runs[v]->discs(), runs[v]->zones(), 1e3 * c, c / c0, p / p0, dn, dn / d0, fn, fn / f0,
-                    bonds, yielding,
+                    bonds, yielding, yielded,
                     d.positions, d.settlement, d.stress);
     }
     return 0;
