@@ -39,6 +39,8 @@
 //   bit_identical (all three exactly 0); error = the largest of the three.
 //
 // Usage: bench_minimal_set [--quick]   (quick: smaller scene, fewer rounds; < 60 s)
+// It owns its scenes and measurements; it touches the library only through its public API
+// and writes only to stdout (JSON lines) and stderr (a table).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

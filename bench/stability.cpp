@@ -35,6 +35,8 @@
 //   locking lines: nu, discretization, u_ratio = u_r(a) / closed form, error = |u_ratio - 1|.
 //
 // Usage: bench_stability [--quick]   (quick: shorter trials, fewer halvings; < 60 s)
+// It owns its scenes and measurements; it touches the library only through its public API
+// and writes only to stdout (JSON lines) and stderr (a table).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

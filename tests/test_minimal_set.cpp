@@ -13,6 +13,7 @@
 // e.g. -march=native) may round the variants' different instantiations differently:
 // there the gate is 1e-9 of the scale. Damping on (used) must differ: the comparison sees
 // a change.
+// It owns its scenes; it touches the library only through its public API.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

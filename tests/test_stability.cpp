@@ -14,6 +14,7 @@
 //   [fdm][locking_trend]            the Lame ring from nu = 0.3 to 0.4999: the plain
 //                                   discretization's error grows toward 1 (locking), the
 //                                   mixed one's stays within 3 %.
+// It owns its scenes; it touches the library only through its public API.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
