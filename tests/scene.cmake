@@ -37,6 +37,8 @@ dfcouple_add_catch(NAME scene.failure_tunnelling FILTER "[scene][failure][tunnel
 dfcouple_add_catch(NAME scene.failure_energy FILTER "[scene][failure][energy]~[slow]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_subcycling FILTER "[scene][failure][subcycling]" LABELS scene)
 dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABELS scene slow)
+# tests/test_stability.cpp: light interface nodes, the coupled window without its interface term is unsafe.
+dfcouple_add_catch(NAME scene.failure_interface_term FILTER "[scene][failure][interface_term]" LABELS scene)
 
 # The stone column cell, coarse (tests/test_stone_column.cpp, tags [scene][stone_column]):
 # balances at every exchange, bit-identical restart, refused restart files and specs.
@@ -46,3 +48,7 @@ dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]" LABELS
 # tags [scene][biaxial]): consolidation to sigma3 on all four walls, the sample's force
 # balance, a Mohr-Coulomb band for the peak angle, the analysis of a known curve, bad specs.
 dfcouple_add_catch(NAME scene.biaxial FILTER "[scene][biaxial]" LABELS scene)
+
+# The full policy set switched on but unused against the minimal set (tests/test_minimal_set.cpp,
+# tags [scene][minimal_set]): bit-identical positions, settlement and stresses.
+dfcouple_add_catch(NAME scene.minimal_set FILTER "[scene][minimal_set]" LABELS scene)
