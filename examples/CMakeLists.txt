@@ -36,7 +36,12 @@ if(DFCOUPLE_BUILD_TESTS AND TARGET dfcouple_stone_column)
       "geometry|--geometry,cube|--geometry: cube not in"
       "out|--out,/proc/dfcouple|--out = /proc/dfcouple: cannot be created"
       "restart|--restart,/nonexistent/x.state|--restart = /nonexistent/x.state: is not a file"
-      "restart_two|--diameter,0.04,0.05,--restart,x|--restart = x: continues one run")
+      "restart_two|--diameter,0.04,0.05,--restart,x|--restart = x: continues one run"
+      "grains|--grains,sand|--grains: sand not in"
+      "bond_strength|--grains,breakable,--bond-strength,0|--bond-strength = 0: must be finite and > 0"
+      "bond_strength_inf|--grains,breakable,--bond-strength,inf|--bond-strength = inf: must be finite and > 0"
+      "bond_strength_missing|--grains,breakable|--bond-strength = [(]none[)]: must be given with --grains breakable"
+      "bond_strength_unused|--grains,bonded,--bond-strength,50|--bond-strength = 50: is used with --grains breakable only")
   foreach(entry IN LISTS _sc_bad)
     string(REPLACE "|" ";" entry "${entry}")
     list(GET entry 0 name)

@@ -6,7 +6,8 @@
 //   stress_settlement.csv   the history, a row every 0.25 mm: stress (Fig. 3), the
 //                           unbalanced ratios and the kinetic share (quasi-static?), the
 //                           contact count and largest contact force (Fig. 6), overlaps,
-//                           particles escaped past the platen, the pressure cells (Fig. 5)
+//                           particles escaped past the platen, the pressure cells (Fig. 5),
+//                           the bonds broken so far (bonded and breakable grains)
 //   edge_S<mm>.csv          the column edge's lateral displacement against depth (Fig. 4)
 //   column_stress_S<mm>.csv the vertical stress in the column against depth (Fig. 5)
 //   particles_S<mm>.vtp, contacts_S<mm>.vtp, zones_S<mm>.vtu   snapshots (Figs. 6, 7)
@@ -54,6 +55,8 @@ struct Options {
     double settlement = 0.015;
     std::string geometry = "axisymmetric";
     std::string outer = "wall";
+    std::string grains = "clumps";
+    double bond_strength = 0;  // N; given only with --grains breakable
     std::string out = "out/stone_column";
     double checkpoint_every = 0;  // m of settlement; 0: none
     std::string restart;
@@ -75,7 +78,7 @@ constexpr double snapshot_at[4] = {0, 0.005, 0.010, 0.015};
 const std::vector<std::string> history_columns{
     "settlement_mm", "stress_kPa",   "time_s",       "step",        "dem_ratio", "clay_ratio", "kinetic_share",
     "contacts",      "max_contact_force_N", "mean_overlap", "max_overlap", "above_platen", "top_bulge_mm",
-    "pc1_kPa",       "pc2_kPa",      "pc4_kPa"};
+    "pc1_kPa",       "pc2_kPa",      "pc4_kPa",      "bonds_broken"};
 
 /// The rows of an earlier run's history up to loading step `last` (a restart keeps them).
 std::vector<std::vector<double>> rows_until(const fs::path& csv, double last) {
@@ -179,6 +182,7 @@ int run(const Options& opt, double D) {
                               static_cast<double>(p.contacts), p.max_contact_force, p.mean_overlap, p.max_overlap,
                               static_cast<double>(p.above_platen), p.top_bulge * 1e3};
         for (double z : pc_depth) r.push_back(scenes::column_stress_at(cell, z, pc_band) / 1e3);
+        r.push_back(static_cast<double>(cell.scene().dem().broken_bond_count()));
         csv.row(std::span<const double>(r));
         kept.push_back(r);
         return p;
@@ -217,13 +221,16 @@ int run(const Options& opt, double D) {
     const double install_wall = std::chrono::duration<double>(t1 - t0).count();
     const std::size_t steps = loading_step() - steps0;
 
-    std::vector<double> stress_at;  // from the rows at 5, 10, 15 mm
+    std::vector<double> stress_at, broken_at;  // from the rows at 5, 10, 15 mm
     for (double s : {0.005, 0.010, 0.015})
         for (const auto& r : kept)
             if (std::lround(r[0] / (row_every * 1e3)) == std::lround(s / row_every)) {
                 stress_at.push_back(r[1]);
+                broken_at.push_back(r.back());
                 break;
             }
+    const auto& grains = cell.scene().dem();
+    const std::size_t broken = grains.broken_bond_count(), bonds_made = grains.bond_count() + broken;
     const double share = phases.total() > 0 ? phases.interface() / phases.total() : 0;
     fmt::print("D = {:.0f} mm ({}): stress at S = 5, 10, 15 mm:", D * 1e3, G::name);
     for (double s : stress_at) fmt::print(" {:.1f}", s);
@@ -232,6 +239,11 @@ int run(const Options& opt, double D) {
                install_wall, steps, cell.dt(), wall, static_cast<double>(discs * steps) / wall,
                static_cast<double>(zones * steps) / wall, share, balance.force, balance.moment, balance.power,
                dir.string());
+    if (spec.grains != scenes::GrainKind::clumps)
+        fmt::print("D = {:.0f} mm: {} grains, {} bonds of strength {} N, {} broken ({} in tension, {} in shear)\n",
+                   D * 1e3, scenes::grain_kind_name(spec.grains), bonds_made,
+                   scenes::StoneColumn<G>::bond_params(spec).normal_strength, broken, grains.broken_bonds_tension(),
+                   grains.broken_bonds_shear());
     auto js = fmt::output_file((dir / "summary.json").string());
     js.print("{{\"diameter_m\":{},\"geometry\":\"{}\",\"discs\":{},\"zones\":{},\"install_steps\":{},"
              "\"dem_settle_steps\":{},\"install_wall_s\":{:.3f},\"loading_steps\":{},\"loading_wall_s\":{:.3f},\"dt_s\":{},"
@@ -241,14 +253,21 @@ int run(const Options& opt, double D) {
              static_cast<double>(discs * steps) / wall, static_cast<double>(zones * steps) / wall, share,
              balance.force, balance.moment, balance.power);
     for (std::size_t i = 0; i < stress_at.size(); ++i) js.print("{}\"{}\":{:.2f}", i ? "," : "", 5 * (i + 1), stress_at[i]);
+    js.print("}},\"grains\":\"{}\",\"bond_strength_N\":{},\"bonds\":{},\"bonds_broken\":{},"
+             "\"bonds_broken_tension\":{},\"bonds_broken_shear\":{},\"bonds_broken_at_mm\":{{",
+             scenes::grain_kind_name(spec.grains),
+             spec.grains == scenes::GrainKind::clumps ? 0.0 : scenes::StoneColumn<G>::bond_params(spec).normal_strength,
+             bonds_made, broken, grains.broken_bonds_tension(), grains.broken_bonds_shear());
+    for (std::size_t i = 0; i < broken_at.size(); ++i) js.print("{}\"{}\":{:.0f}", i ? "," : "", 5 * (i + 1), broken_at[i]);
     js.print("}},\"spec\":{{");
     bool first = true;
     for (const auto& [name, field] : scenes::StoneColumnSpec::real_fields()) {
         js.print("{}\"{}\":{}", first ? "" : ",", name, spec.*field);
         first = false;
     }
-    js.print(",\"seed\":{},\"pebbles_per_grain\":{},\"outer_boundary\":\"{}\"}}}}\n", spec.seed,
-             spec.pebbles_per_grain, spec.outer_boundary == scenes::OuterBoundary::membrane ? "membrane" : "wall");
+    js.print(",\"seed\":{},\"pebbles_per_grain\":{},\"outer_boundary\":\"{}\",\"grains\":\"{}\"}}}}\n", spec.seed,
+             spec.pebbles_per_grain, spec.outer_boundary == scenes::OuterBoundary::membrane ? "membrane" : "wall",
+             scenes::grain_kind_name(spec.grains));
     js.close();
     return balance.force <= 1e-12 && balance.moment <= 1e-12 && balance.power <= 1e-12 ? 0 : 1;
 }
@@ -293,6 +312,15 @@ int main(int argc, char** argv) try {
     app.add_option("--pebbles-per-grain", s.pebbles_per_grain,
                    "grains: 1 discs, 2 rigid pairs of touching discs, 3 pairs and triples (angular clumps)")
         ->capture_default_str();
+    app.add_option("--grains", opt.grains,
+                   "how a grain's pebbles hold together: clumps (rigid), bonded (separate discs joined by contact "
+                   "bonds that never break in the run) or breakable (bonds of --bond-strength, a crushing study)")
+        ->check(CLI::IsMember({"clumps", "bonded", "breakable"}))
+        ->capture_default_str();
+    auto* bond_strength = app.add_option(
+        "--bond-strength", opt.bond_strength,
+        "breakable grains: the bonds' normal (tensile) and shear strength, a force (N) per slice as the DEM's contact "
+        "forces");
     app.add_option("--porosity", s.porosity, "installed column porosity (2D)")->capture_default_str();
     app.add_option("--safety", s.safety, "time step as a fraction of the coupled stable window")->capture_default_str();
     app.add_option("--threads", opt.threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")->capture_default_str();
@@ -309,6 +337,17 @@ int main(int argc, char** argv) try {
     app.add_option("--twin-settlement", opt.twin_settlement, "the twin's platen settlement (m)")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     s.outer_boundary = opt.outer == "membrane" ? scenes::OuterBoundary::membrane : scenes::OuterBoundary::rigid_wall;
+    s.grains = opt.grains == "bonded"      ? scenes::GrainKind::bonded
+               : opt.grains == "breakable" ? scenes::GrainKind::breakable
+                                           : scenes::GrainKind::clumps;
+    if (s.grains == scenes::GrainKind::breakable) {
+        if (bond_strength->count() == 0) fail_input("--bond-strength", "(none)", "must be given with --grains breakable");
+        require_positive("--bond-strength", opt.bond_strength);
+        s.bond_strength = opt.bond_strength;
+    } else if (bond_strength->count() > 0) {
+        fail_input("--bond-strength", opt.bond_strength,
+                   fmt::format("is used with --grains breakable only, not {}", opt.grains));
+    }
 
     if (!(opt.settlement > 0)) fail_input("--settlement", opt.settlement, "must be > 0");
     if (!(opt.checkpoint_every >= 0)) fail_input("--checkpoint-every", opt.checkpoint_every, "must be >= 0");

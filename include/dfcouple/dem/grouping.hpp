@@ -1,8 +1,10 @@
 #pragma once
-// Grouping the discs of a packing into clumps (PFC's "clumps from balls"): touching
-// discs become one rigid body of 2 or 3 pebbles in place, so that an installed packing
-// of discs turns into a packing of angular grains at the same porosity and with no
-// new overlap. It owns the choice of groups and adding them to a domain as bodies.
+// Grouping the discs of a packing into grains of 2 or 3 pebbles, in place, so that an
+// installed packing of discs turns into a packing of angular grains at the same
+// porosity and with no new overlap: either rigid clumps (PFC's "clumps from balls",
+// add_grouped_discs) or clusters of separate discs joined by contact bonds (PFC's
+// bonded clusters, add_bonded_groups). It owns the choice of groups and adding them to
+// a domain as bodies and bonds; it touches the domain only through its building API.
 //
 // Two discs touch when their gap is at most `touch` x the smaller radius. Discs are
 // taken in index order (so the groups are deterministic for a given packing); each
@@ -20,6 +22,7 @@
 
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/dem/bond_list.hpp"
 #include "dfcouple/dem/clump.hpp"
 
 namespace dfcouple::dem {
@@ -116,6 +119,43 @@ std::size_t add_grouped_discs(Domain& d, std::span<const Vec2> centres, std::spa
         d.add_clump(shape, union_properties(shape.pebbles).centroid, 0, rho);
     }
     return groups.size();
+}
+
+/// What add_bonded_groups added.
+struct BondedGroups {
+    std::size_t bodies = 0;  ///< disc bodies, one per disc of the packing
+    std::size_t groups = 0;  ///< the groups of group_touching_discs (a single disc one too)
+    std::size_t bonds = 0;   ///< contact bonds made
+};
+
+/// Adds the packing's discs to domain d (a dem::Domain) each as its own disc body of
+/// density rho, in the packing's order, and joins the touching pairs inside each group
+/// of group_touching_discs (gap <= touch x the smaller radius, the grouping's own test:
+/// every pair of a 2-group, and those of a 3-group that touch, at least two) by a
+/// contact bond of params p made at the pair's present gap (Domain::bond). The groups
+/// are the ones add_grouped_discs makes into rigid clumps: same discs, same order.
+template <class Domain>
+BondedGroups add_bonded_groups(Domain& d, std::span<const Vec2> centres, std::span<const real> radii, int max_pebbles,
+                               real rho, const BondParams& p, real touch = 0.05) {
+    // refused here too: a packing without touching pairs would make no bond to check them
+    require_positive("add_bonded_groups BondParams.normal_strength", p.normal_strength);
+    require_positive("add_bonded_groups BondParams.shear_strength", p.shear_strength);
+    const auto groups = group_touching_discs(centres, radii, max_pebbles, touch);
+    BondedGroups out;
+    out.groups = groups.size();
+    const std::size_t first = d.pebble_count();  // disc k is pebble first + k
+    for (std::size_t k = 0; k < centres.size(); ++k) d.add_disc(centres[k], radii[k], rho);
+    out.bodies = centres.size();
+    for (const auto& g : groups)
+        for (std::size_t a = 0; a < g.size(); ++a)
+            for (std::size_t b = a + 1; b < g.size(); ++b) {
+                const std::size_t i = g[a], j = g[b];
+                const real gap = (centres[j] - centres[i]).norm() - radii[i] - radii[j];
+                if (gap > touch * std::min(radii[i], radii[j])) continue;
+                (void)d.bond(first + i, first + j, p);
+                ++out.bonds;
+            }
+    return out;
 }
 
 }  // namespace dfcouple::dem

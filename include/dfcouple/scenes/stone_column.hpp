@@ -70,6 +70,22 @@ namespace dfcouple::scenes {
 /// so that outer_pressure = 0 leaves the initial state in equilibrium).
 enum class OuterBoundary : int { rigid_wall = 0, membrane = 1 };
 
+/// The column's grains, made from the packing's groups of touching discs
+/// (dem/grouping.hpp): rigid clumps; separate discs joined by contact bonds that do not
+/// break in the run (StoneColumn::unbreakable_bond_strength, a refused run if one does);
+/// or bonds of strength spec.bond_strength (a crushing study).
+enum class GrainKind : int { clumps = 0, bonded = 1, breakable = 2 };
+
+/// The grain kind's name as the command line spells it.
+[[nodiscard]] constexpr std::string_view grain_kind_name(GrainKind g) noexcept {
+    switch (g) {
+        case GrainKind::clumps: return "clumps";
+        case GrainKind::bonded: return "bonded";
+        case GrainKind::breakable: return "breakable";
+    }
+    return "unknown";
+}
+
 struct StoneColumnSpec {
     // the cell (m)
     real column_diameter = 0.040;  ///< D
@@ -97,11 +113,16 @@ struct StoneColumnSpec {
     // loading
     real rate = 0.02;            ///< platen speed (m/s)
     real safety = 0.5;           ///< dt = safety x the coupled stable window
+    /// Breakable grains: the bonds' normal (tensile) and shear strength, a force (N) as
+    /// the bond model defines it (dem/bond_model.hpp), per slice of thickness t like every
+    /// contact force of the DEM; 0 for the other grain kinds (which do not use it).
+    real bond_strength = 0;
     std::uint64_t seed = 1;
-    /// Grains: 1, discs; 2, touching pairs of the packing's discs become rigid clumps;
-    /// 3, pairs and triples (dem/grouping.hpp). The pebbles keep the discs' sizes.
+    /// Grains: 1, discs; 2, touching pairs of the packing's discs grouped; 3, pairs and
+    /// triples (dem/grouping.hpp). The pebbles keep the discs' sizes.
     int pebbles_per_grain = 3;
     OuterBoundary outer_boundary = OuterBoundary::rigid_wall;
+    GrainKind grains = GrainKind::clumps;  ///< how a group of pebbles is held together
 
     void validate() const {
         require_positive("StoneColumnSpec.column_diameter", column_diameter);
@@ -142,6 +163,18 @@ struct StoneColumnSpec {
                        "must be rigid_wall (0) or membrane (1)");
         if (pebbles_per_grain < 1 || pebbles_per_grain > 3)
             fail_input("StoneColumnSpec.pebbles_per_grain", pebbles_per_grain, "must be 1 (discs), 2 or 3 (clumps)");
+        if (grains != GrainKind::clumps && grains != GrainKind::bonded && grains != GrainKind::breakable)
+            fail_input("StoneColumnSpec.grains", static_cast<int>(grains),
+                       "must be clumps (0), bonded (1) or breakable (2)");
+        if (grains != GrainKind::clumps && pebbles_per_grain == 1)
+            fail_input("StoneColumnSpec.pebbles_per_grain", pebbles_per_grain,
+                       fmt::format("must be 2 or 3 for {} grains (single discs have nothing to bond)",
+                                   grain_kind_name(grains)));
+        if (grains == GrainKind::breakable)
+            require_positive("StoneColumnSpec.bond_strength", bond_strength);
+        else if (bond_strength != 0)
+            fail_input("StoneColumnSpec.bond_strength", bond_strength,
+                       fmt::format("is used by breakable grains only; must be 0 for {} grains", grain_kind_name(grains)));
     }
     /// Every real field with its name (restart checks, reports).
     [[nodiscard]] static constexpr auto real_fields() {
@@ -174,6 +207,7 @@ struct StoneColumnSpec {
             {"gravity", &StoneColumnSpec::gravity},
             {"rate", &StoneColumnSpec::rate},
             {"safety", &StoneColumnSpec::safety},
+            {"bond_strength", &StoneColumnSpec::bond_strength},
         });
     }
     [[nodiscard]] real radius() const noexcept { return column_diameter / 2; }
@@ -216,8 +250,10 @@ inline std::pair<std::vector<real>, std::vector<real>> clay_coordinates(const St
 }
 
 // a field added to the spec must be listed in real_fields(), or a restart would not check it
-static_assert(sizeof(StoneColumnSpec) == StoneColumnSpec::real_fields().size() * sizeof(real) +
-                                              sizeof(std::uint64_t) + 2 * sizeof(int),
+// (the three int-sized fields leave 4 bytes of tail padding: rounded up to the alignment)
+static_assert(sizeof(StoneColumnSpec) == (StoneColumnSpec::real_fields().size() * sizeof(real) +
+                                          sizeof(std::uint64_t) + 3 * sizeof(int) + alignof(StoneColumnSpec) - 1) /
+                                             alignof(StoneColumnSpec) * alignof(StoneColumnSpec),
               "StoneColumnSpec: every real field must appear in real_fields()");
 
 /// The cell in geometry G (fdm::Axisymmetric, the unit cell; fdm::PlaneStrain, a strip).
@@ -246,7 +282,7 @@ public:
     }
 
     /// Packs the column by radius expansion to spec.porosity (grouping touching discs into
-    /// clumps), settles the grains alone under gravity against the clay's boundary held
+    /// clumps, or bonding them, spec.grains), settles the grains alone under gravity against the clay's boundary held
     /// still, then coupled to the clay, each until the unbalanced ratios are below `ratio`
     /// (at most max_steps steps each); the platen then sits on the column's top. Returns
     /// the coupled settling's result (dem_settle_steps(): the first stage's steps).
@@ -263,7 +299,12 @@ public:
         packing_ = dem::pack_by_expansion(ps, spec_.porosity);
         Grains& d = scene_.dem();
         d.reserve(packing_.centres.size());
-        (void)dem::add_grouped_discs(d, packing_.centres, packing_.radii, spec_.pebbles_per_grain, spec_.grain_density);
+        if (spec_.grains == GrainKind::clumps)
+            (void)dem::add_grouped_discs(d, packing_.centres, packing_.radii, spec_.pebbles_per_grain,
+                                         spec_.grain_density);
+        else
+            (void)dem::add_bonded_groups(d, packing_.centres, packing_.radii, spec_.pebbles_per_grain,
+                                         spec_.grain_density, bond_params(spec_));
         d.compute_forces();  // the packing's contacts into the stiffness sums before the first step is chosen
         // 1. the grains settle alone against the clay's boundary held still: the clay is in
         //    its geostatic equilibrium, and a DEM step costs less than half a coupled one
@@ -274,6 +315,7 @@ public:
         }
         // 2. coupled: the clay takes the column's lateral push, both settle together
         const EquilibriumResult r = scene_.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50});
+        require_bonds_intact();
         platen_y_ = column_top();
         set_platen(platen_y_, 0);
         platen_y0_ = platen_y_;
@@ -288,6 +330,7 @@ public:
         platen_y_ -= spec_.rate * dt_;
         set_platen(platen_y_, spec_.rate);
         scene_.step(dt_);
+        require_bonds_intact();
     }
 
     /// The platen's travel since installation (m).
@@ -382,6 +425,20 @@ public:
     [[nodiscard]] std::size_t axis_wall() const noexcept { return axis_; }
     [[nodiscard]] real dt() const noexcept { return dt_; }
 
+    /// The bonded grains' bond strength (N, normal and shear): about 100 x the largest
+    /// contact force of the clump column at D = 40-60 mm (252-270 N at S = 15 mm,
+    /// docs/stone-column.md), so that a bonded grain holds like a clump.
+    static constexpr real unbreakable_bond_strength = 3e4;
+
+    /// The bonds of spec's grains: strength unbreakable_bond_strength (bonded) or
+    /// spec.bond_strength (breakable), normal and shear alike; stiffness 0, i.e. the
+    /// contact law's at zero overlap: the ball-ball series k_n, k_s (PFC's contact bond,
+    /// which adds strength to the contact's springs, not stiffness).
+    [[nodiscard]] static dem::BondParams bond_params(const StoneColumnSpec& s) {
+        const real strength = s.grains == GrainKind::breakable ? s.bond_strength : unbreakable_bond_strength;
+        return {.normal_strength = strength, .shear_strength = strength, .kn = 0, .ks = 0};
+    }
+
     /// The contact parameters of spec (PFC 4's series rule, dem/stiffness.hpp).
     [[nodiscard]] static dem::SeriesContactParams contact_params(const StoneColumnSpec& s) {
         return dem::pfc_series_params({s.particle_kn, s.particle_ks}, {s.wall_kn, s.wall_ks}, s.friction);
@@ -389,7 +446,17 @@ public:
 
 private:
     static constexpr std::string_view state_section = "StoneColumn";
-    static constexpr std::uint32_t state_version = 1;
+    static constexpr std::uint32_t state_version = 2;  // 2: the spec has bond_strength and grains
+
+    /// Bonded grains are meant to hold: a broken bond stops the run (breakable ones count).
+    void require_bonds_intact() const {
+        const std::size_t broken = scene_.dem().broken_bond_count();
+        if (spec_.grains == GrainKind::bonded && broken != 0)
+            throw instability_error(fmt::format(
+                "dfcouple: StoneColumn: {} bond(s) of the bonded grains broke at S = {:.4g} mm (strength {} N): "
+                "the grains are meant to hold; use --grains breakable for a crushing study",
+                broken, settlement() * 1e3, unbreakable_bond_strength));
+    }
 
     /// Every field of the file's spec must equal this cell's (bitwise for the reals).
     void require_same_spec(const StoneColumnSpec& f, const std::filesystem::path& path) const {
@@ -406,6 +473,10 @@ private:
             fail_input("StoneColumnSpec.pebbles_per_grain", spec_.pebbles_per_grain,
                        fmt::format("differs from the restart file '{}', written with {}", path.string(),
                                    f.pebbles_per_grain));
+        if (f.grains != spec_.grains)
+            fail_input("StoneColumnSpec.grains", grain_kind_name(spec_.grains),
+                       fmt::format("differs from the restart file '{}', written with {}", path.string(),
+                                   grain_kind_name(f.grains)));
         if (f.outer_boundary != spec_.outer_boundary)
             fail_input("StoneColumnSpec.outer_boundary", static_cast<int>(spec_.outer_boundary),
                        fmt::format("differs from the restart file '{}', written with {}", path.string(),
