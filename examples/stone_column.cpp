@@ -31,6 +31,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/os.h>
+#include <fmt/ranges.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -230,6 +231,9 @@ int run(const Options& opt, double D) {
                 break;
             }
     const auto& grains = cell.scene().dem();
+    // bonds broken by the installation: the first row's count (bonds made at a gap pull
+    // their pair together at once, docs/stone-column.md)
+    const double broken_install = kept.empty() ? 0.0 : kept.front().back();
     const std::size_t broken = grains.broken_bond_count(), bonds_made = grains.bond_count() + broken;
     const double share = phases.total() > 0 ? phases.interface() / phases.total() : 0;
     fmt::print("D = {:.0f} mm ({}): stress at S = 5, 10, 15 mm:", D * 1e3, G::name);
@@ -240,10 +244,11 @@ int run(const Options& opt, double D) {
                static_cast<double>(zones * steps) / wall, share, balance.force, balance.moment, balance.power,
                dir.string());
     if (spec.grains != scenes::GrainKind::clumps)
-        fmt::print("D = {:.0f} mm: {} grains, {} bonds of strength {} N, {} broken ({} in tension, {} in shear)\n",
+        fmt::print("D = {:.0f} mm: {} grains, {} bonds of strength {} N, {} broken ({} in tension, {} in shear; {} "
+                   "by the installation; at S = 5, 10, 15 mm: {})\n",
                    D * 1e3, scenes::grain_kind_name(spec.grains), bonds_made,
                    scenes::StoneColumn<G>::bond_params(spec).normal_strength, broken, grains.broken_bonds_tension(),
-                   grains.broken_bonds_shear());
+                   grains.broken_bonds_shear(), broken_install, fmt::join(broken_at, ", "));
     auto js = fmt::output_file((dir / "summary.json").string());
     js.print("{{\"diameter_m\":{},\"geometry\":\"{}\",\"discs\":{},\"zones\":{},\"install_steps\":{},"
              "\"dem_settle_steps\":{},\"install_wall_s\":{:.3f},\"loading_steps\":{},\"loading_wall_s\":{:.3f},\"dt_s\":{},"
@@ -254,10 +259,10 @@ int run(const Options& opt, double D) {
              balance.force, balance.moment, balance.power);
     for (std::size_t i = 0; i < stress_at.size(); ++i) js.print("{}\"{}\":{:.2f}", i ? "," : "", 5 * (i + 1), stress_at[i]);
     js.print("}},\"grains\":\"{}\",\"bond_strength_N\":{},\"bonds\":{},\"bonds_broken\":{},"
-             "\"bonds_broken_tension\":{},\"bonds_broken_shear\":{},\"bonds_broken_at_mm\":{{",
+             "\"bonds_broken_tension\":{},\"bonds_broken_shear\":{},\"bonds_broken_at_mm\":{{\"0\":{:.0f},",
              scenes::grain_kind_name(spec.grains),
              spec.grains == scenes::GrainKind::clumps ? 0.0 : scenes::StoneColumn<G>::bond_params(spec).normal_strength,
-             bonds_made, broken, grains.broken_bonds_tension(), grains.broken_bonds_shear());
+             bonds_made, broken, grains.broken_bonds_tension(), grains.broken_bonds_shear(), broken_install);
     for (std::size_t i = 0; i < broken_at.size(); ++i) js.print("{}\"{}\":{:.0f}", i ? "," : "", 5 * (i + 1), broken_at[i]);
     js.print("}},\"spec\":{{");
     bool first = true;

@@ -17,6 +17,8 @@ dfcouple_add_catch(NAME dem.hexagonal_moduli_range FILTER "[dem][hexagonal][slow
 dfcouple_add_catch(NAME dem.dense_energy FILTER "[dem][dense]~[slow]" LABELS dem)
 dfcouple_add_catch(NAME dem.dense_energy_1e5_steps FILTER "[dem][dense][slow]" LABELS dem slow)
 # tests/test_dem_grouping.cpp: touching discs grouped into clumps (dem/grouping.hpp).
-dfcouple_add_catch(NAME dem.grouping FILTER "[dem][grouping]" LABELS dem)
+dfcouple_add_catch(NAME dem.grouping FILTER "[dem][grouping]~[bonded]" LABELS dem)
+# ... and bonded groups (add_bonded_groups): a triangle's statics, tensile break, loss of bonds.
+dfcouple_add_catch(NAME dem.grouping_bonded FILTER "[dem][grouping][bonded]" LABELS dem)
 # tests/test_reliability_dem.cpp: provoked faults stop cleanly (docs/reliability.md).
 dfcouple_add_catch(NAME dem.reliability FILTER "[dem][reliability]" LABELS dem)

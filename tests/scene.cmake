@@ -40,7 +40,9 @@ dfcouple_add_catch(NAME scene.failure_slow FILTER "[scene][failure][slow]" LABEL
 
 # The stone column cell, coarse (tests/test_stone_column.cpp, tags [scene][stone_column]):
 # balances at every exchange, bit-identical restart, refused restart files and specs.
-dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]" LABELS scene)
+dfcouple_add_catch(NAME scene.stone_column FILTER "[scene][stone_column]~[bonded]" LABELS scene)
+# ... with bonded and breakable grains: balances, no broken bond, counted breaks, refusals.
+dfcouple_add_catch(NAME scene.stone_column_bonded FILTER "[scene][stone_column][bonded]" LABELS scene)
 
 # The biaxial test of the stone column's material, small and short (tests/test_biaxial.cpp,
 # tags [scene][biaxial]): consolidation to sigma3 on all four walls, the sample's force

@@ -120,7 +120,7 @@ void settle(Damped& d, int steps) {
 
 }  // namespace
 
-TEST_CASE("dem grouping: a bonded triple on a frictionless wall holds as a pin-jointed triangle", "[dem][grouping]") {
+TEST_CASE("dem grouping: a bonded triple on a frictionless wall holds as a pin-jointed triangle", "[dem][grouping][bonded]") {
     const Triangle t;
     const dem::BondParams strong{.normal_strength = 1e3, .shear_strength = 1e3, .kn = 0, .ks = 0};
     Damped d = on_wall();
@@ -161,7 +161,7 @@ TEST_CASE("dem grouping: a bonded triple on a frictionless wall holds as a pin-j
                       Catch::Contains("normal_strength"));
 }
 
-TEST_CASE("dem grouping: a bonded pair pulled apart breaks in tension at its strength", "[dem][grouping]") {
+TEST_CASE("dem grouping: a bonded pair pulled apart breaks in tension at its strength", "[dem][grouping][bonded]") {
     // two equal discs leaving each other at +-v along their line of centres, no gravity, no
     // damping: the bond stretches until the relative kinetic energy (m/2)(2v)^2 / 2 is
     // k_n delta^2 / 2, so the peak tension is F = k_n delta = v sqrt(2 k_n m)
@@ -201,7 +201,7 @@ TEST_CASE("dem grouping: a bonded pair pulled apart breaks in tension at its str
     CHECK(u == Approx(2 * v * std::sqrt(1 - 0.99 * 0.99)).epsilon(0.05));
 }
 
-TEST_CASE("dem grouping: a bonded triangle loaded beyond its strength loses bonds", "[dem][grouping]") {
+TEST_CASE("dem grouping: a bonded triangle loaded beyond its strength loses bonds", "[dem][grouping][bonded]") {
     // the base bond's static tension is w / (2 sqrt 3) (the test above); at a strength of a
     // fifth of it the triangle cannot stand: bonds break and the count drops, the lying
     // pair (no load) keeps its bond

@@ -5,10 +5,15 @@
 // (every position, velocity, force and stress the same bits); a restart file of
 // another cell or geometry is refused naming the field; the probes agree with the
 // platen (the section just below the platen carries the platen's load) and with the
-// graded mesh's definition.
+// graded mesh's definition. Bonded grains (spec.grains): the same coarse cell with every
+// pebble its own disc and the groups' touching pairs bonded loads with the same balances
+// and no broken bond, a restart file of another grain kind is refused naming the field;
+// breakable bonds of a tiny strength break and are counted; bad grain specs are refused.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -183,4 +188,92 @@ TEST_CASE("stone column: the membrane boundary balances the clay's geostatic str
         CHECK(wall.scene().soil().node_displacement(i).x() == 0);
     s.outer_pressure = -1;
     CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.outer_pressure"));
+}
+
+TEST_CASE("stone column: bonded grains load with balances at every exchange and no broken bond",
+          "[scene][stone_column][bonded]") {
+    const auto dir = test::out_dir("stone_column_bonded");
+    scenes::StoneColumnSpec spec = coarse();
+    spec.grains = scenes::GrainKind::bonded;
+    Cell cell(spec);
+    testing::BalanceMonitor balance;
+    cell.scene().coupler().set_exchange_observer(std::ref(balance));
+    (void)cell.install(1e-3, 300);
+    const auto& d = cell.scene().dem();
+    // every pebble its own body; the groups' touching pairs bonded: at least one bond per
+    // pair group (the clump test: most pebbles are in groups of 2-3)
+    CHECK(d.pebble_count() > 200);
+    CHECK(d.body_count() == d.pebble_count());
+    const std::size_t bonds = d.bond_count();
+    CHECK(10 * bonds > 3 * d.pebble_count());
+    CHECK(bonds < d.pebble_count());  // at most 3 per triple, 1 per pair: below the pebble count
+    for (int i = 0; i < 150; ++i) cell.advance();
+    cell.save(dir / "bonded150.state");
+    for (int i = 0; i < 150; ++i) cell.advance();
+    CHECK(balance.exchanges >= 600);
+    CHECK(balance.force <= 1e-12);
+    CHECK(balance.moment <= 1e-12);
+    CHECK(balance.power <= 1e-12);
+    CHECK(d.bond_count() == bonds);
+    CHECK(d.broken_bond_count() == 0);
+    CHECK(cell.column_stress() > 0);
+    // the bonds carry the grains' internal forces far below the unbreakable strength
+    real fmax = 0;
+    for (const dem::BondInfo& b : d.bonds()) fmax = std::max({fmax, std::abs(b.normal_force), std::abs(b.shear_force)});
+    CHECK(fmax > 0);
+    CHECK(fmax < 1e-2 * Cell::unbreakable_bond_strength);
+
+    // a restart file of bonded grains is refused by a clump cell, naming the field
+    Cell clumps(coarse());
+    CHECK_THROWS_WITH(clumps.restore(dir / "bonded150.state"),
+                      Catch::Contains("StoneColumnSpec.grains") && Catch::Contains("clumps") &&
+                          Catch::Contains("bonded"));
+    CHECK(clumps.scene().dem().body_count() == 0);
+}
+
+TEST_CASE("stone column: breakable bonds below the grains' forces break and are counted",
+          "[scene][stone_column][bonded]") {
+    // 0.05 N: below the weight-driven forces of the settling column (a pebble weighs
+    // 6e-3 N per slice; at the cell's 100 mm depth the column's own weight, about
+    // 2 kPa, gives 0.2 N on a contact of d t = 2.75 mm x 40 mm), so bonds break
+    scenes::StoneColumnSpec spec = coarse();
+    spec.grains = scenes::GrainKind::breakable;
+    spec.bond_strength = 0.05;
+    Cell cell(spec);
+    (void)cell.install(1e-3, 300);
+    for (int i = 0; i < 100; ++i) cell.advance();
+    const auto& d = cell.scene().dem();
+    CHECK(d.broken_bond_count() > 0);
+    CHECK(d.bond_count() > 0);
+    CHECK(d.broken_bond_count() == d.broken_bonds_tension() + d.broken_bonds_shear());
+    // every intact bond is within its strength
+    for (const dem::BondInfo& b : d.bonds()) {
+        CHECK(-b.normal_force <= spec.bond_strength);
+        CHECK(std::abs(b.shear_force) <= spec.bond_strength);
+    }
+    // the breakable cell's spec is the bonded one's but for the strength: a restart is refused naming it
+    const auto dir = test::out_dir("stone_column_bonded");
+    cell.save(dir / "breakable.state");
+    scenes::StoneColumnSpec other = spec;
+    other.bond_strength = 0.1;
+    Cell wrong(other);
+    CHECK_THROWS_WITH(wrong.restore(dir / "breakable.state"), Catch::Contains("StoneColumnSpec.bond_strength"));
+}
+
+TEST_CASE("stone column: bad grain specs are refused naming the field", "[scene][stone_column][bonded]") {
+    scenes::StoneColumnSpec s = coarse();
+    s.grains = scenes::GrainKind::breakable;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.bond_strength = 0"));
+    s.bond_strength = std::numeric_limits<real>::infinity();
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.bond_strength = inf"));
+    s = coarse();
+    s.bond_strength = 10;  // clumps do not use it: not silently ignored
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.bond_strength = 10") && Catch::Contains("clumps"));
+    s = coarse();
+    s.grains = scenes::GrainKind::bonded;
+    s.pebbles_per_grain = 1;
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.pebbles_per_grain = 1"));
+    s.pebbles_per_grain = 3;
+    s.grains = static_cast<scenes::GrainKind>(7);
+    CHECK_THROWS_WITH(Cell(s), Catch::Contains("StoneColumnSpec.grains = 7"));
 }

@@ -425,9 +425,11 @@ public:
     [[nodiscard]] std::size_t axis_wall() const noexcept { return axis_; }
     [[nodiscard]] real dt() const noexcept { return dt_; }
 
-    /// The bonded grains' bond strength (N, normal and shear): about 100 x the largest
-    /// contact force of the clump column at D = 40-60 mm (252-270 N at S = 15 mm,
-    /// docs/stone-column.md), so that a bonded grain holds like a clump.
+    /// The bonded grains' bond strength (N, normal and shear): over 100 x the largest
+    /// contact force of the clump column (265 N at D = 40 mm, the history's
+    /// max_contact_force_N; 270 N at D = 60 mm) and 200 x the largest tension a bond
+    /// takes when it is made at its pair's gap (k_n x 65 um = 136 N at installation,
+    /// docs/stone-column.md): a bonded grain holds as a clump does.
     static constexpr real unbreakable_bond_strength = 3e4;
 
     /// The bonds of spec's grains: strength unbreakable_bond_strength (bonded) or
