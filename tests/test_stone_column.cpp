@@ -215,7 +215,7 @@ TEST_CASE("stone column: bonded grains load with balances at every exchange and 
     CHECK(balance.moment <= 1e-12);
     CHECK(balance.power <= 1e-12);
     // the platen reaches the column (its top pebble may still settle: with clang's packing
-    // the platen touched after 300 steps in no case)
+    // it had not touched after 300 steps)
     for (int i = 0; i < 2000 && !(cell.column_stress() > 0); ++i) cell.advance();
     CHECK(cell.column_stress() > 0);
     CHECK(balance.force <= 1e-12);
