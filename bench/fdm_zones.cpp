@@ -28,15 +28,28 @@
 // least yield fraction of mc_yield over every step of its warm-up and after every
 // chunk (yield_fraction_min).
 //
-// In the same run the yardstick is compiled (g++ -O3 -march=native, into a temporary
-// folder) and run on the same grid right after our elastic single-thread case of each
-// size ("code": "yardstick", so both see about the same machine load); a ratio line per
-// size compares our elastic single-thread rate with it, and the LAST line is
+// Then our elastic step and the yardstick interleaved (as bench/dem_dense.cpp does ours
+// and LAMMPS): the yardstick is compiled (g++ -O3 -march=native, into a temporary
+// folder), and per size one elastic domain of ours, warmed up, and the yardstick take
+// turns (7, 5 quick): the median of 7 timed chunks of S steps of ours in a row, then
+// one run of the yardstick process on the same grid, which times itself the same way
+// (a warm-up chunk, then the median of 7 chunks of S steps; it is a separate program,
+// so a turn is a whole run of it). S is set from our warm-up so that a chunk (a
+// sample) lasts >= 0.2 s (0.1 s quick). Per size a yardstick line
+// ("code": "yardstick", the median of its turns) and a ratio line (rate: the median
+// over the turns of our rate over the yardstick's in the same turn; ratio_min,
+// ratio_max: the spread; sample_s_min: the shortest turn's median chunk of either
+// code); the LAST line is
 //   {"ratio_vs_yardstick_200": R}
 // (R > 1: dfcouple is faster). The yardstick's path can be overridden with the
 // environment variable DFCOUPLE_YARDSTICK_FLAC2D; when it cannot be built, R is null.
 //
-// Usage: bench_fdm_zones [quick]   (quick: the 100x100 and 200x200 grids, fewer steps)
+// Usage: bench_fdm_zones [--quick] [--only cases|interleaved|yardstick]
+//   --quick  the separate cases and the interleaved ones on 100x100 and 200x200 with
+//            fewer steps and rounds, the yardstick on 200x200 alone; every line also
+//            carries "quick": true (the whole run well under a minute)
+//   --only   one part of the run (for profiling; the last line is printed only with
+//            the yardstick part)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -149,6 +162,14 @@ Result run_case(const std::string& material, const typename Domain::params& mat,
     return out;
 }
 
+// The median of v (NaN when empty).
+double median(std::vector<double> v) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(v.begin(), v.end());
+    const std::size_t k = v.size() / 2;
+    return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
 // The interleaved comparison on one thread (see the header): median ns per zone-step
 // of each case over `rounds` rounds of `chunk` steps each.
 struct Interleaved {
@@ -187,11 +208,6 @@ Interleaved interleaved(std::size_t n, const fdm::Elastic::params& el, const fdm
         r.yield_min = std::min(r.yield_min, yield_fraction(dy));
     }
     bench::do_not_optimize(de.unbalanced_force_ratio() + dm.unbalanced_force_ratio() + dy.unbalanced_force_ratio());
-    const auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        const std::size_t k = v.size() / 2;
-        return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-    };
     r.elastic = median(te);
     r.mc = median(tm);
     r.mc_yield = median(ty);
@@ -234,41 +250,100 @@ struct Yardstick {
         const std::string text = ss.str();
         bench::note("yardstick: {}", text);
         const auto arrow = text.find("-> ");
-        const auto median = text.find("median ");
+        const auto med = text.find("median ");
         if (arrow == std::string::npos) return std::numeric_limits<double>::quiet_NaN();
-        if (median != std::string::npos) loop_s = std::strtod(text.c_str() + median + 7, nullptr);
+        if (med != std::string::npos) loop_s = std::strtod(text.c_str() + med + 7, nullptr);
         return std::strtod(text.c_str() + arrow + 3, nullptr);
     }
 };
 
-// Runs the yardstick on the n x n grid, prints its line and the ratio line against
-// `ours`; returns its rate (NaN when it could not run).
-double yardstick_case(const Yardstick& y, std::size_t n, std::int64_t steps, const bench::Record& ours) {
-    const std::int64_t ysteps = 7 * std::max<std::int64_t>(1, steps / 2);
-    double loop_s = 0;
-    const double yr = y.rate(n, ysteps, loop_s);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    const bench::Record peer{.bench = bench_name,
-                             .code = "yardstick",
-                             .case_name = fmt::format("elastic_t1_{}", n),
-                             .family = "elastic_t1",
-                             .n = static_cast<std::int64_t>(n * n),
-                             .steps = ysteps / 7,
-                             .threads = 1,
-                             .loop_s = std::isfinite(yr) ? static_cast<double>(n * n) *
-                                                               static_cast<double>(ysteps / 7) / yr
-                                                         : nan};
-    bench::JsonLine pj = bench::record(peer);
-    pj.add("ns_per_zone_step", 1e9 / yr).add("load", bench::load_average());
-    pj.print();
-    bench::ratio_record(ours, peer).print();
-    return yr;
+// Our elastic single-thread step and the yardstick interleaved on the n x n grid (see
+// the header): `samples` turns of each, a sample >= sample_s. Per turn our ns per
+// zone-step, the yardstick's (the median of its process's repetitions) and the ratio.
+struct AgainstYardstick {
+    std::int64_t steps = 0;
+    std::vector<double> ours_ns, peer_ns, ours_s, peer_s, ratio;
+};
+AgainstYardstick against_yardstick(const Yardstick& y, std::size_t n, const fdm::Elastic::params& el, int samples,
+                                   double sample_s) {
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    fdm::Domain<fdm::Elastic> d(square_grid(n), el, rho);
+    set_up(d);
+    const real dt = 0.9 * d.critical_dt();
+    // warm-up, which also sets the steps of a sample: at least 20 steps and a quarter sample
+    std::int64_t warm = 0;
+    bench::Timer t;
+    while (warm < 20 || t.seconds() < 0.25 * sample_s) {
+        d.step(dt);
+        ++warm;
+    }
+    const double step_s = t.seconds() / static_cast<double>(warm);
+    AgainstYardstick r;
+    r.steps = static_cast<std::int64_t>(std::ceil(1.2 * sample_s / step_s));
+    const double zs = static_cast<double>(n * n) * static_cast<double>(r.steps);
+    for (int k = 0; k < samples && y.ok; ++k) {
+        // ours as the yardstick's process times itself: the median of 7 chunks in a row
+        std::vector<double> chunks;
+        for (int j = 0; j < 7; ++j) {
+            bench::Timer c;
+            for (std::int64_t s = 0; s < r.steps; ++s) d.step(dt);
+            chunks.push_back(c.seconds());
+        }
+        const double ours = median(chunks);
+        double peer = 0;
+        const double rate = y.rate(n, 7 * r.steps, peer);
+        if (!std::isfinite(rate) || !std::isfinite(peer)) return AgainstYardstick{};
+        r.ours_s.push_back(ours);
+        r.peer_s.push_back(peer);
+        r.ours_ns.push_back(1e9 * ours / zs);
+        r.peer_ns.push_back(1e9 * peer / zs);
+        r.ratio.push_back(peer / ours);
+        bench::note("  {}x{} sample {}: ours {:.1f}, yardstick {:.1f} ns/zone-step, ratio {:.3f}\n", n, n, k,
+                    r.ours_ns.back(), r.peer_ns.back(), r.ratio.back());
+    }
+    bench::do_not_optimize(d.unbalanced_force_ratio());
+    return r;
+}
+
+double least(const std::vector<double>& v) {
+    return v.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::min_element(v.begin(), v.end());
+}
+double most(const std::vector<double>& v) {
+    return v.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(v.begin(), v.end());
+}
+
+bool quick_run = false;  // --quick: every line says so
+void emit(bench::JsonLine j) {
+    if (quick_run) j.add("quick", true);
+    j.print();
+}
+
+[[noreturn]] void usage(const std::string& bad) {
+    bench::note("bench_fdm_zones: unknown argument '{}'; usage: bench_fdm_zones [--quick] [--only "
+                "cases|interleaved|yardstick]\n",
+                bad);
+    std::exit(2);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    const bool quick = argc > 1 && std::string(argv[1]) == "quick";
+    std::string only;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--quick" || a == "quick") {
+            quick_run = true;
+        } else if (a == "--only" && i + 1 < argc) {
+            only = argv[++i];
+            if (only != "cases" && only != "interleaved" && only != "yardstick") usage(only);
+        } else {
+            usage(a);
+        }
+    }
+    const bool quick = quick_run;
+    const auto part = [&](const char* name) { return only.empty() || only == name; };
     std::vector<std::size_t> sizes{100, 200};
     if (!quick) sizes.push_back(400);
     // about 1e7 zone-steps per timed elastic loop (2.5e6 quick), a quarter for Mohr-Coulomb
@@ -284,9 +359,7 @@ int main(int argc, char** argv) {
     const fdm::Elastic::params el{E, nu};
     const fdm::MohrCoulomb::params mc{.E = E, .nu = nu, .cohesion = 1e4, .friction = 30};
     const fdm::MohrCoulomb::params mcy{.E = E, .nu = nu, .cohesion = 0, .friction = 10};
-    const Yardstick y;
-    double ratio200 = std::numeric_limits<double>::quiet_NaN();
-    for (const std::size_t n : sizes) {
+    for (const std::size_t n : part("cases") ? sizes : std::vector<std::size_t>{}) {
         for (const std::string material : {"elastic", "mc", "mc_yield"}) {
             // Mohr-Coulomb steps cost several elastic ones: a quarter of the zone-steps
             const std::int64_t steps = material == "elastic" ? steps_for(n) : steps_for(n) / 4 + 1;
@@ -305,42 +378,80 @@ int main(int argc, char** argv) {
                 j.add("ns_per_zone_step", 1e9 / rate).add("yield_fraction", r.yield);
                 if (th > 1) j.add("speedup", rate / rate1);
                 j.add("load", bench::load_average());
-                j.print();
+                emit(j);
                 bench::note("{:>9} {}x{} threads {}: {:.3e} zone-steps/s, {:.1f} ns/zone-step, yield {:.1f} %\n",
                             material, n, n, th, rate, 1e9 / rate, 100 * r.yield);
-                if (material == "elastic" && th == 1) {  // the yardstick right after, on the same grid
-                    const double yr = yardstick_case(y, n, steps_for(n), r.rec);
-                    if (n == 200) ratio200 = rate / yr;
-                }
             }
         }
     }
-    for (const std::size_t n : sizes) {
+    for (const std::size_t n : part("interleaved") ? sizes : std::vector<std::size_t>{}) {
         // rounds of about 1e6 zone-steps per case (2.5e5 quick)
         const std::int64_t chunk = static_cast<std::int64_t>((quick ? 2.5e5 : 1e6) / static_cast<double>(n * n)) + 1;
         const int rounds = quick ? 5 : 9;
         const Interleaved r = interleaved(n, el, mc, mcy, rounds, chunk);
-        bench::JsonLine()
-            .add("bench", bench_name)
-            .add("code", "dfcouple")
-            .add("case", fmt::format("interleaved_{}", n))
-            .add("n", static_cast<std::int64_t>(n * n))
-            .add("steps", chunk)
-            .add("rounds", rounds)
-            .add("threads", 1)
-            .add("elastic_ns", r.elastic)
-            .add("mc_ns", r.mc)
-            .add("mc_yield_ns", r.mc_yield)
-            .add("mc_ratio", r.mc / r.elastic)
-            .add("mc_yield_ratio", r.mc_yield / r.elastic)
-            .add("yield_fraction_min", r.yield_min)
-            .add("load", bench::load_average())
-            .print();
+        emit(bench::JsonLine()
+                 .add("bench", bench_name)
+                 .add("code", "dfcouple")
+                 .add("case", fmt::format("interleaved_{}", n))
+                 .add("n", static_cast<std::int64_t>(n * n))
+                 .add("steps", chunk)
+                 .add("rounds", rounds)
+                 .add("threads", 1)
+                 .add("elastic_ns", r.elastic)
+                 .add("mc_ns", r.mc)
+                 .add("mc_yield_ns", r.mc_yield)
+                 .add("mc_ratio", r.mc / r.elastic)
+                 .add("mc_yield_ratio", r.mc_yield / r.elastic)
+                 .add("yield_fraction_min", r.yield_min)
+                 .add("load", bench::load_average()));
         bench::note("interleaved {}x{}, 1 thread, medians of {} rounds: elastic {:.1f}, mc {:.1f} ({:.2f}x), mc_yield "
                     "{:.1f} ({:.2f}x, yield >= {:.1f} %) ns/zone-step\n",
                     n, n, rounds, r.elastic, r.mc, r.mc / r.elastic, r.mc_yield, r.mc_yield / r.elastic,
                     100 * r.yield_min);
     }
-    bench::JsonLine().add("ratio_vs_yardstick_200", ratio200).print();
+    if (!part("yardstick")) return 0;
+    const Yardstick y;
+    double ratio200 = std::numeric_limits<double>::quiet_NaN();
+    const int samples = quick ? 5 : 7;
+    const double sample_s = quick ? 0.1 : 0.2;
+    for (const std::size_t n : quick ? std::vector<std::size_t>{200} : sizes) {
+        bench::note("elastic against the yardstick, {}x{}, 1 thread, {} samples in turns ...\n", n, n, samples);
+        const AgainstYardstick r = against_yardstick(y, n, el, samples, sample_s);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const auto zs = static_cast<std::int64_t>(n * n);
+        const bench::Record ours{.bench = bench_name,
+                                 .case_name = fmt::format("elastic_t1_{}", n),
+                                 .family = "elastic_t1",
+                                 .n = zs,
+                                 .steps = r.steps,
+                                 .threads = 1,
+                                 .loop_s = r.ratio.empty() ? nan : median(r.ours_s)};
+        bench::Record peer = ours;
+        peer.code = "yardstick";
+        peer.loop_s = r.ratio.empty() ? nan : median(r.peer_s);
+        bench::JsonLine pj = bench::record(peer);
+        pj.add("ns_per_zone_step", median(r.peer_ns))
+            .add("samples", static_cast<std::int64_t>(r.ratio.size()))
+            .add("load", bench::load_average());
+        emit(pj);
+        const double rm = median(r.ratio);
+        bench::JsonLine rj = bench::ratio_record(ours, peer);
+        rj.add("rate", rm)  // the median of the per-turn ratios (replaces the ratio of the medians)
+            .add("ratio_min", least(r.ratio))
+            .add("ratio_max", most(r.ratio))
+            .add("samples", static_cast<std::int64_t>(r.ratio.size()))
+            .add("sample_s_min", std::min(least(r.ours_s), least(r.peer_s)))
+            .add("ours_ns", median(r.ours_ns))
+            .add("peer_ns", median(r.peer_ns))
+            .add("interleaved", true)
+            .add("load", bench::load_average());
+        emit(rj);
+        bench::note("  {}x{}: ours {:.1f}, yardstick {:.1f} ns/zone-step (medians); ratio median {:.3f} (min {:.3f}, "
+                    "max {:.3f}) over {} samples of {} steps\n",
+                    n, n, median(r.ours_ns), median(r.peer_ns), rm, least(r.ratio), most(r.ratio), r.ratio.size(),
+                    r.steps);
+        if (n == 200) ratio200 = rm;
+    }
+    emit(bench::JsonLine().add("ratio_vs_yardstick_200", ratio200));
     return 0;
 }
