@@ -44,13 +44,16 @@
 // sigma_t given there is no cut-off.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numbers>
 #include <utility>
 
-#include <Eigen/Core>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
@@ -217,22 +220,18 @@ public:
         update_impl<true>(p, st, s, de);
     }
     /// update() on the four triangles of a zone (fdm::ZoneKernel calls it when a model
-    /// offers it): the same operations per triangle, but for a zone that yielded in the
-    /// last step the four square roots of the in-plane radii and their four inverses
-    /// (for the returns) in one vector operation each (IEEE, as the scalar ones) instead
-    /// of eight queued on the divider. (A zone that stayed elastic stays on the scalar
-    /// path: there the packing costs more than the one square root per triangle.)
+    /// offers it). A zone that stayed elastic in the last step takes update() per
+    /// triangle (there one scalar square root each is cheaper than packing); a zone
+    /// that yielded takes the four as the lanes of one vector (zone_lanes()): the
+    /// trial, the principal stresses, the test and the in-line S13 return of update(),
+    /// branch-free, with one vector square root and one vector division for the four;
+    /// a lane that needs another return goes out of line as in update().
     [[gnu::always_inline]] static void update_zone(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
-        using V4 = Eigen::Array<real, 4, 1>;
         if (((st[0].flags | st[1].flags | st[2].flags | st[3].flags) & (shear_now | tension_now)) == 0) {
             for (int k = 0; k < 4; ++k) update_impl<true>(p, st[k], s[k], de[k]);
             return;
         }
-        for (int k = 0; k < 4; ++k) trial(p, s[k], de[k]);
-        const V4 q(radius2(s[0]), radius2(s[1]), radius2(s[2]), radius2(s[3]));
-        const V4 rad = q.sqrt();
-        const V4 irad = (rad > 0).select(rad.inverse(), V4::Zero());
-        for (int k = 0; k < 4; ++k) lane<true, true>(p, st[k], s[k], rad[k], irad[k]);
+        zone_lanes(p, st, s, de);
     }
     /// The same update with FLAC's ordered search alone (every return tried in FLAC's
     /// order until one is admissible, no shortcut): the reference update() is checked against.
@@ -377,6 +376,85 @@ private:
 
         to_xy(pr, r.x, s);
         return s;
+    }
+
+    // The four triangles of a zone as the lanes of one vector (GCC/clang vector
+    // extensions: plain SSE2 pairs without AVX). The operations of update() per lane,
+    // in the same order; the selections of principal() and to_xy() as masks.
+    // (-Wpsabi: without AVX a 32-byte vector argument has another ABI; these helpers are
+    // always inlined, so no call ever passes one.)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+    using V4 = real __attribute__((vector_size(4 * sizeof(real))));
+    using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
+    static_assert(sizeof(real) == sizeof(std::int64_t));
+    [[gnu::always_inline]] static V4 sel(M4 m, V4 a, V4 b) noexcept {
+        return std::bit_cast<V4>((std::bit_cast<M4>(a) & m) | (std::bit_cast<M4>(b) & ~m));
+    }
+    [[gnu::always_inline]] static V4 vsqrt(V4 v) noexcept {
+#if defined(__AVX__)
+        return std::bit_cast<V4>(_mm256_sqrt_pd(std::bit_cast<__m256d>(v)));
+#else
+        return V4{std::sqrt(v[0]), std::sqrt(v[1]), std::sqrt(v[2]), std::sqrt(v[3])};
+#endif
+    }
+    [[gnu::always_inline]] static V4 vabs(V4 v) noexcept {
+        return std::bit_cast<V4>(std::bit_cast<M4>(v) & ~std::bit_cast<M4>(V4{-0.0, -0.0, -0.0, -0.0}));
+    }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+    static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
+        const V4 dxx{de[0].xx, de[1].xx, de[2].xx, de[3].xx}, dyy{de[0].yy, de[1].yy, de[2].yy, de[3].yy};
+        const V4 dzz{de[0].zz, de[1].zz, de[2].zz, de[3].zz}, dxy{de[0].xy, de[1].xy, de[2].xy, de[3].xy};
+        V4 xx{s[0].xx, s[1].xx, s[2].xx, s[3].xx}, yy{s[0].yy, s[1].yy, s[2].yy, s[3].yy};
+        V4 zz{s[0].zz, s[1].zz, s[2].zz, s[3].zz}, xy{s[0].xy, s[1].xy, s[2].xy, s[3].xy};
+        // trial()
+        const V4 l = p.lambda * (dxx + dyy + dzz);
+        xx += l + p.G2 * dxx;
+        yy += l + p.G2 * dyy;
+        zz += l + p.G2 * dzz;
+        xy += p.G2 * dxy;
+        // radius(), principal(): kz = 2 where zz >= hi, 1 where lo <= zz < hi, else 0
+        const V4 hd = (xx - yy) / real(2), cen = (xx + yy) / real(2);
+        const V4 rad = vsqrt(hd * hd + xy * xy);
+        const M4 pos = rad > real(0);
+        const V4 irad = sel(pos, real(1) / rad, V4{});
+        const V4 lo = cen - rad, hi = cen + rad;
+        const M4 k2 = zz >= hi, k0 = ~k2 & ~(zz >= lo), k1 = ~k2 & ~k0;
+        const V4 s0 = sel(k0, zz, lo), s1 = sel(k1, zz, sel(k0, lo, hi)), s2 = sel(k2, zz, hi);
+        // lane()'s test and its in-line S13 return
+        const V4 tol = 1e-12 * (vabs(s0) + vabs(s2) + p.cohesion);
+        const V4 f13 = -s0 + p.nphi * s2 - p.kc;
+        const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
+        const V4 lam = f13 * p.inv13;
+        const V4 x0 = s0 - lam * p.dm13[0], x1 = s1 - lam * p.dm13[1], x2 = s2 - lam * p.dm13[2];
+        const M4 s13 = p.s13 ? ~M4{} : M4{};
+        const M4 ret = viol_s & ~viol_t & s13 & (lam >= real(0)) & (x0 <= x1) & (x1 <= x2) & (x2 <= p.st_cut);
+        // to_xy() of the returned lanes; the others keep the trial
+        const V4 nlo = sel(k0, x1, x0), nhi = sel(k2, x1, x2);
+        const V4 c2 = (nlo + nhi) / real(2), r2 = (nhi - nlo) / real(2);
+        const V4 kk = r2 * irad;
+        const V4 rxx = sel(pos, c2 + kk * hd, c2 + r2), ryy = sel(pos, c2 - kk * hd, c2 - r2);
+        const V4 rzz = sel(k2, x2, sel(k1, x1, x0));
+        xx = sel(ret, rxx, xx);
+        yy = sel(ret, ryy, yy);
+        zz = sel(ret, rzz, zz);
+        xy = sel(ret, kk * xy, xy);
+        const M4 other = ~ret & (viol_s | viol_t);  // yielding, not onto S13 in line
+        for (int k = 0; k < 4; ++k) {
+            s[k] = {xx[k], yy[k], zz[k], xy[k]};
+            const auto flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
+            if (ret[k]) {
+                st[k].flags = flags | shear_now | shear_past;
+                st[k].plastic_shear += lam[k] * p.gam13;
+            } else {
+                st[k].flags = flags;
+                if (other[k]) s[k] = plastic<true>(p, st[k], s[k]);
+            }
+        }
     }
 
     // Back to x-y from returned principal stresses x: the principal directions are kept.
