@@ -44,7 +44,6 @@
 // sigma_t given there is no cut-off.
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -381,32 +380,10 @@ private:
     // The four triangles of a zone as the lanes of one vector (GCC/clang vector
     // extensions: plain SSE2 pairs without AVX). The operations of update() per lane,
     // in the same order; the selections of principal() and to_xy() as masks.
-    // (-Wpsabi: without AVX a 32-byte vector argument has another ABI; these helpers are
-    // always inlined, so no call ever passes one.)
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
+    // (No function takes or returns a vector: without AVX that would change the ABI.)
     using V4 = real __attribute__((vector_size(4 * sizeof(real))));
     using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
-    static_assert(sizeof(real) == sizeof(std::int64_t));
-    [[gnu::always_inline]] static V4 sel(M4 m, V4 a, V4 b) noexcept {
-        return std::bit_cast<V4>((std::bit_cast<M4>(a) & m) | (std::bit_cast<M4>(b) & ~m));
-    }
-    [[gnu::always_inline]] static V4 vsqrt(V4 v) noexcept {
-#if defined(__AVX__)
-        return std::bit_cast<V4>(_mm256_sqrt_pd(std::bit_cast<__m256d>(v)));
-#else
-        return V4{std::sqrt(v[0]), std::sqrt(v[1]), std::sqrt(v[2]), std::sqrt(v[3])};
-#endif
-    }
-    [[gnu::always_inline]] static V4 vabs(V4 v) noexcept {
-        return std::bit_cast<V4>(std::bit_cast<M4>(v) & ~std::bit_cast<M4>(V4{-0.0, -0.0, -0.0, -0.0}));
-    }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
-    static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
+    [[gnu::always_inline]] static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
         const V4 dxx{de[0].xx, de[1].xx, de[2].xx, de[3].xx}, dyy{de[0].yy, de[1].yy, de[2].yy, de[3].yy};
         const V4 dzz{de[0].zz, de[1].zz, de[2].zz, de[3].zz}, dxy{de[0].xy, de[1].xy, de[2].xy, de[3].xy};
         V4 xx{s[0].xx, s[1].xx, s[2].xx, s[3].xx}, yy{s[0].yy, s[1].yy, s[2].yy, s[3].yy};
@@ -419,14 +396,19 @@ private:
         xy += p.G2 * dxy;
         // radius(), principal(): kz = 2 where zz >= hi, 1 where lo <= zz < hi, else 0
         const V4 hd = (xx - yy) / real(2), cen = (xx + yy) / real(2);
-        const V4 rad = vsqrt(hd * hd + xy * xy);
+        const V4 q = hd * hd + xy * xy;
+#if defined(__AVX__)
+        const V4 rad = (V4)_mm256_sqrt_pd((__m256d)q);  // vector casts: the bits as they are
+#else
+        const V4 rad{std::sqrt(q[0]), std::sqrt(q[1]), std::sqrt(q[2]), std::sqrt(q[3])};
+#endif
         const M4 pos = rad > real(0);
-        const V4 irad = sel(pos, real(1) / rad, V4{});
+        const V4 irad = (pos ? real(1) / rad : V4{});
         const V4 lo = cen - rad, hi = cen + rad;
         const M4 k2 = zz >= hi, k0 = ~k2 & ~(zz >= lo), k1 = ~k2 & ~k0;
-        const V4 s0 = sel(k0, zz, lo), s1 = sel(k1, zz, sel(k0, lo, hi)), s2 = sel(k2, zz, hi);
+        const V4 s0 = (k0 ? zz : lo), s1 = (k1 ? zz : (k0 ? lo : hi)), s2 = (k2 ? zz : hi);
         // lane()'s test and its in-line S13 return
-        const V4 tol = 1e-12 * (vabs(s0) + vabs(s2) + p.cohesion);
+        const V4 tol = 1e-12 * ((s0 < real(0) ? -s0 : s0) + (s2 < real(0) ? -s2 : s2) + p.cohesion);
         const V4 f13 = -s0 + p.nphi * s2 - p.kc;
         const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
         const V4 lam = f13 * p.inv13;
@@ -434,15 +416,15 @@ private:
         const M4 s13 = p.s13 ? ~M4{} : M4{};
         const M4 ret = viol_s & ~viol_t & s13 & (lam >= real(0)) & (x0 <= x1) & (x1 <= x2) & (x2 <= p.st_cut);
         // to_xy() of the returned lanes; the others keep the trial
-        const V4 nlo = sel(k0, x1, x0), nhi = sel(k2, x1, x2);
+        const V4 nlo = (k0 ? x1 : x0), nhi = (k2 ? x1 : x2);
         const V4 c2 = (nlo + nhi) / real(2), r2 = (nhi - nlo) / real(2);
         const V4 kk = r2 * irad;
-        const V4 rxx = sel(pos, c2 + kk * hd, c2 + r2), ryy = sel(pos, c2 - kk * hd, c2 - r2);
-        const V4 rzz = sel(k2, x2, sel(k1, x1, x0));
-        xx = sel(ret, rxx, xx);
-        yy = sel(ret, ryy, yy);
-        zz = sel(ret, rzz, zz);
-        xy = sel(ret, kk * xy, xy);
+        const V4 rxx = (pos ? c2 + kk * hd : c2 + r2), ryy = (pos ? c2 - kk * hd : c2 - r2);
+        const V4 rzz = (k2 ? x2 : (k1 ? x1 : x0));
+        xx = (ret ? rxx : xx);
+        yy = (ret ? ryy : yy);
+        zz = (ret ? rzz : zz);
+        xy = (ret ? kk * xy : xy);
         const M4 other = ~ret & (viol_s | viol_t);  // yielding, not onto S13 in line
         for (int k = 0; k < 4; ++k) {
             s[k] = {xx[k], yy[k], zz[k], xy[k]};
