@@ -281,7 +281,8 @@ AgainstYardstick against_yardstick(const Yardstick& y, std::size_t n, const fdm:
     }
     const double step_s = t.seconds() / static_cast<double>(warm);
     AgainstYardstick r;
-    r.steps = static_cast<std::int64_t>(std::ceil(1.2 * sample_s / step_s));
+    // 1.5 x: on a loaded machine the warm-up's pace wanders by tens of percent
+    r.steps = static_cast<std::int64_t>(std::ceil(1.5 * sample_s / step_s));
     const double zs = static_cast<double>(n * n) * static_cast<double>(r.steps);
     for (int k = 0; k < samples && y.ok; ++k) {
         // ours as the yardstick's process times itself: the median of 7 chunks in a row
