@@ -45,8 +45,8 @@
 // environment variable DFCOUPLE_YARDSTICK_FLAC2D; when it cannot be built, R is null.
 //
 // Usage: bench_fdm_zones [--quick] [--only cases|interleaved|yardstick]
-//   --quick  the separate cases and the interleaved ones on 100x100 and 200x200 with
-//            fewer steps and rounds, the yardstick on 200x200 alone; every line also
+//   --quick  the separate cases (one timed run each) and the interleaved ones on 100x100
+//            and 200x200 with fewer steps and rounds, the yardstick on 200x200 alone; every line also
 //            carries "quick": true (the whole run well under a minute)
 //   --only   one part of the run (for profiling; the last line is printed only with
 //            the yardstick part)
@@ -120,6 +120,8 @@ double yield_fraction(const Domain& d) {
     }
 }
 
+bool quick_run = false;  // --quick: every line says so
+
 struct Result {
     bench::Record rec;
     double yield = 0;
@@ -149,7 +151,8 @@ Result run_case(const std::string& material, const typename Domain::params& mat,
             bench::do_not_optimize(d.unbalanced_force_ratio());
             return bench::Timing{loop_s, wall.seconds()};
         },
-        bench::RepeatPolicy{.min_runs = 2, .max_runs = 5, .min_total_s = 0.5});
+        quick_run ? bench::RepeatPolicy{.min_runs = 1, .max_runs = 2, .min_total_s = 0.2}
+                  : bench::RepeatPolicy{.min_runs = 2, .max_runs = 5, .min_total_s = 0.5});
     const std::string family = fmt::format("{}_t{}", material, threads);
     out.rec = bench::Record{.bench = bench_name,
                             .case_name = fmt::format("{}_{}", family, n),
@@ -315,7 +318,6 @@ double most(const std::vector<double>& v) {
     return v.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(v.begin(), v.end());
 }
 
-bool quick_run = false;  // --quick: every line says so
 void emit(bench::JsonLine j) {
     if (quick_run) j.add("quick", true);
     j.print();
