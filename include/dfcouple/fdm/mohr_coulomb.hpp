@@ -34,10 +34,10 @@
 // one takes the return its trial points to (S13, else the edge or corner it breaks
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
-// The zone loop hands over a zone's four triangles at once (update_zone(): for a zone
-// that yielded, their four square roots in one vector operation, the four inverses in
-// another); the return onto S13 alone, the one most yielding trials take, is made in
-// line, every other one out of line.
+// The zone loop hands over a zone's four triangles at once (update_zone(): a zone that
+// yielded runs them as the lanes of one vector, branch-free, with one vector square
+// root and one vector division); the return onto S13 alone, the one most yielding
+// trials take, is made in line, every other one out of line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
