@@ -99,6 +99,8 @@ public:
     }
     /// The number of entries that follow, each at least `min_bytes` long (see StateReader::count).
     void count(std::size_t n, std::size_t /*min_bytes*/) { value(static_cast<std::uint64_t>(n)); }
+    /// A bool as one byte, 0 or 1 (see StateReader::flag).
+    void flag(bool b, std::string_view /*what*/) { value(static_cast<std::uint8_t>(b ? 1 : 0)); }
     void text(std::string_view s) {
         value(static_cast<std::uint64_t>(s.size()));
         put(s.data(), s.size());
@@ -255,6 +257,16 @@ public:
         return static_cast<std::size_t>(n);
     }
     void count(std::size_t& n, std::size_t min_bytes) { n = count(min_bytes); }
+    /// A bool written by StateWriter::flag: a byte other than 0 or 1 is an io_error naming
+    /// `what` (the byte is never read as a bool: that would be undefined behaviour).
+    void flag(bool& b, std::string_view what) {
+        const auto v = value<std::uint8_t>();
+        if (v > 1)
+            throw io_error(fmt::format("dfcouple: the state file '{}' is corrupt: section '{}' holds {} = {} where a "
+                                       "flag (0 or 1) was expected",
+                                       path_.string(), name_, what, v));
+        b = v == 1;
+    }
     [[nodiscard]] std::string text() {
         const std::size_t n = count(1);
         std::string s(n, '\0');

@@ -75,6 +75,7 @@
 #include "dfcouple/dem/particles.hpp"
 #include "dfcouple/dem/renumber.hpp"
 #include "dfcouple/dem/stable_step.hpp"
+#include "dfcouple/dem/state_io.hpp"
 #include "dfcouple/dem/timestep.hpp"
 #include "dfcouple/dem/wall_pass.hpp"
 #include "dfcouple/dem/walls.hpp"
@@ -462,7 +463,9 @@ public:
     }
     /// Replaces this domain's whole state by the one in the file (same Law and Damping
     /// types, same build); io_error naming the path (and both types) when the file does
-    /// not fit. The domain is unchanged when it throws.
+    /// not fit, or naming the field, index and value that a valid state cannot hold
+    /// (state_io.hpp: every value is checked as the API checks it, every index and flag
+    /// against its arrays). The domain is unchanged when it throws.
     void restore(const std::filesystem::path& path) { restore_state_file(*this, path); }
     /// Reads the section "dem::Domain" of a larger state file (see restore(path)).
     void restore(StateReader& r) {
@@ -472,7 +475,7 @@ public:
         Domain tmp(*this);
         io(r, tmp);
         r.end_section();
-        tmp.check_wall_laws(r.path());
+        StateIO<Domain>::check(tmp, r.path());  // every value, index and flag, before they are used
         tmp.p_.update_discs();
         tmp.p_.update_inverse();
         tmp.c_.forget_span();  // the pair list is another one now
@@ -481,6 +484,7 @@ public:
     }
 
 private:
+    friend struct StateIO<Domain>;  // the checks of a restored state (state_io.hpp)
     static constexpr std::uint32_t state_version = 8;  // 8: wall laws per wall
     static constexpr std::string_view state_section = "dem::Domain";
     static constexpr std::array<StateType, 2> policy_types() noexcept {
@@ -506,7 +510,7 @@ private:
         if constexpr (std::is_const_v<D>)
             s.value(state_bytes(d.opt_));  // the padding zeroed: one state, one file
         else
-            s.value(d.opt_);
+            read_options(s, d.opt_);  // its flags checked as bytes (state_io.hpp)
         Particles::io(s, d.p_);
         s.vector(d.walls_.now);
         s.vector(d.walls_.last);
@@ -521,29 +525,11 @@ private:
         ContactList<Law>::io(s, d.c_);
         BondList<Law>::io(s, d.bonds_);
         s.value(d.energy_);
-        s.value(d.dirty_);
-        s.value(d.stiff_pass_);
+        s.flag(d.dirty_, "the lists-stale flag");
+        s.flag(d.stiff_pass_, "the stiffness-pass flag");
         s.value(d.time_);
         s.value(d.steps_);
         s.value(d.passes_);
-    }
-
-    /// A restored state's wall laws: at least one, each valid, every wall's index in range.
-    void check_wall_laws(const std::filesystem::path& path) const {
-        const auto bad = [&](const std::string& why) {
-            throw io_error(fmt::format("dfcouple: dem::Domain::restore '{}': {} (corrupt file)", path.string(), why));
-        };
-        if (wall_laws_.empty()) bad("no wall law");
-        for (std::size_t k = 0; k < wall_laws_.size(); ++k) try {
-                Law::validate(wall_laws_[k]);
-            } catch (const input_error& e) {
-                bad(fmt::format("wall law {}: {}", k, e.what()));
-            }
-        if (walls_.law.size() != walls_.size())
-            bad(fmt::format("{} wall law indices for {} walls", walls_.law.size(), walls_.size()));
-        for (std::size_t w = 0; w < walls_.size(); ++w)
-            if (walls_.law[w] >= wall_laws_.size())
-                bad(fmt::format("wall {} has law {} of {}", w, walls_.law[w], wall_laws_.size()));
     }
 
     /// A safety factor above 1 allows steps above the critical one: only for a stability

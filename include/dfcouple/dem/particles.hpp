@@ -221,7 +221,7 @@ struct Particles {
         s.vector(p.pebbles.offset);
         s.vector(p.pebbles.radius);
         s.vector(p.pebbles.body);
-        s.value(p.implicit);
+        s.flag(p.implicit, "the every-body-a-disc flag");
         s.vector(p.du);
         s.vector(p.dth);
         s.vector(p.kick);
