@@ -47,6 +47,7 @@
 //   materials.hpp            parameter sets, densities, the zones' material indices
 //   diagnostics.hpp          zone stress, centroid, kinetic energy, unbalanced ratio
 //   node_field.hpp           a 2D nodal field as two arrays
+//   state_io.hpp             save() / restore() and the checks of a restored state
 // It owns the arrays (nodes, zones, triangle stresses and states), the clock and the
 // modes, and checks its input; the parts touch only what it hands them.
 #include <algorithm>
@@ -85,6 +86,7 @@
 #include "dfcouple/fdm/materials.hpp"
 #include "dfcouple/fdm/mesh.hpp"
 #include "dfcouple/fdm/node_field.hpp"
+#include "dfcouple/fdm/state_io.hpp"
 #include "dfcouple/fdm/timestep.hpp"
 
 namespace dfcouple::fdm {
@@ -450,84 +452,18 @@ public:
     /// zones' material indices, clock and modes) to a binary file; io_error naming the path on failure.
     void save(const std::filesystem::path& path) const { save_state_file(*this, path); }
     /// Writes the state as the section "fdm::Domain" of a larger state file.
-    void save(StateWriter& w) const {
-        w.begin_part(state_section, policy_types(), state_version, layout());
-        w.value(node_count());
-        w.value(zone_count());
-        w.vector(x0_);
-        w.vector(mesh_.zones());
-        mats_.write(w);
-        w.value(damping_);
-        for (const NodeField* nf : {&u_, &v_, &bc_.vp, &bc_.fext, &fc_}) {
-            w.vector(nf->x);
-            w.vector(nf->y);
-        }
-        w.vector(gx_);
-        w.vector(gy_);
-        w.vector(mass_);
-        w.vector(inv_mass_);
-        w.vector(bc_.fixed);
-        w.vector(stress_);
-        w.vector(state_);
-        w.vector(cf_);
-        w.value(g_);
-        for (const real r : {cp_, critical_dt_, physical_critical_dt_, velocity_limit_, ratio_, max_unbalanced_,
-                             time_, mass_scaling_dt_})
-            w.value(r);
-        w.value(steps_);
-        w.value(static_cast<std::uint8_t>(allow_unstable_));
-        w.value(static_cast<std::uint8_t>(large_strain_));
-        w.value(static_cast<std::uint8_t>(velocity_limit_set_));
-        w.end_section();
-    }
+    void save(StateWriter& w) const { StateIO<Domain>::save(*this, w); }
 
     /// Reads a state written by save() into this domain, which must be of the same type
     /// and built on the same mesh (state_error otherwise); the materials, damping and all
     /// the evolving state come from the file, so the run continues bit-identically.
-    /// io_error naming the path when the file cannot be read or is truncated. The
-    /// domain is unchanged when it throws.
+    /// io_error naming the path when the file cannot be read or is truncated, or naming
+    /// the field, node or zone and value that a valid state cannot hold (state_io.hpp:
+    /// every value checked as the API checks it, derived values against their
+    /// derivation). The domain is unchanged when it throws.
     void restore(const std::filesystem::path& path) { restore_state_file(*this, path); }
     /// Reads the section "fdm::Domain" of a larger state file (see restore(path)).
-    void restore(StateReader& r) {
-        const std::filesystem::path& path = r.path();
-        static constexpr const char* what[] = {"sizeof(params)", "sizeof(state)", "sizeof(damping)"};
-        r.part<state_error>(state_section, policy_types(), state_version, layout(), what);
-        const auto nn = r.template value<std::size_t>();
-        const auto nz = r.template value<std::size_t>();
-        if (nn != node_count() || nz != zone_count())
-            throw state_error(fmt::format("dfcouple: fdm::Domain::restore '{}': the file holds {} nodes and {} zones, "
-                                          "this domain has {} and {} (restore onto the same mesh)",
-                                          path.string(), nn, nz, node_count(), zone_count()));
-        if (r.template vector<Vec2>(nn) != x0_ || r.template vector<Quad>(nz) != mesh_.zones())
-            throw state_error(fmt::format("dfcouple: fdm::Domain::restore '{}': the node positions or zones differ "
-                                          "from this domain's mesh (restore onto the same mesh)",
-                                          path.string()));
-        Domain d = *this;  // read into a copy: *this stays as it was if the file is bad
-        d.mats_.read(r, nz);
-        d.damping_ = r.template value<Damping>();
-        for (NodeField* nf : {&d.u_, &d.v_, &d.bc_.vp, &d.bc_.fext, &d.fc_}) {
-            nf->x = r.template vector<real>(nn);
-            nf->y = r.template vector<real>(nn);
-        }
-        d.gx_ = r.template vector<real>(nn);
-        d.gy_ = r.template vector<real>(nn);
-        d.mass_ = r.template vector<real>(nn);
-        d.inv_mass_ = r.template vector<real>(nn);
-        d.bc_.fixed = r.template vector<unsigned char>(nn);
-        d.stress_ = r.template vector<SymTensor>(4 * nz);
-        d.state_ = r.template vector<state>(4 * nz);
-        d.cf_ = r.template vector<real>(8 * nz);
-        d.g_ = r.template value<Vec2>();
-        for (real* x : {&d.cp_, &d.critical_dt_, &d.physical_critical_dt_, &d.velocity_limit_, &d.ratio_,
-                        &d.max_unbalanced_, &d.time_, &d.mass_scaling_dt_})
-            *x = r.template value<real>();
-        d.steps_ = r.template value<std::size_t>();
-        d.allow_unstable_ = r.template value<std::uint8_t>() != 0;
-        d.large_strain_ = r.template value<std::uint8_t>() != 0;
-        d.velocity_limit_set_ = r.template value<std::uint8_t>() != 0;
-        r.end_section();
-        *this = std::move(d);
-    }
+    void restore(StateReader& r) { StateIO<Domain>::restore(*this, r); }
 
     // --- results and diagnostics -------------------------------------------------
     /// The unbalanced-force ratio of the last step (docs/fdm.md): the largest
@@ -614,6 +550,7 @@ public:
     [[nodiscard]] int threads() const noexcept { return parallel::threads(zone_count(), parallel_zones); }
 
 private:
+    friend struct StateIO<Domain>;  // the state file section (state_io.hpp)
     void check_node(const char* what, std::size_t i) const { checks::index(what, i, node_count()); }
     void check_triangle(const char* what, std::size_t z, int t) const { checks::triangle(what, z, t, zone_count()); }
 

@@ -85,7 +85,7 @@ public:
         w.vector(zone_);
     }
     /// Reads what write() wrote for a domain of nz zones (io_error when the file does not
-    /// fit: a count or an index out of range).
+    /// fit: a count or an index out of range, a material that add() would refuse).
     void read(StateReader& r, std::size_t nz) {
         const auto n = r.template value<std::size_t>();
         if (n == 0 || n > max_count)
@@ -93,6 +93,15 @@ public:
                                        r.path().string(), n));
         params_ = r.template vector<params>(n);
         rho_ = r.template vector<real>(n);
+        // each material as add() checks it
+        for (std::size_t m = 0; m < n; ++m) try {
+                Constitutive::validate(params_[m]);
+                require_positive(fmt::format("fdm material {} density", m), rho_[m]);
+                check_wave_speed(params_[m], rho_[m], fmt::format("fdm material {} p-wave speed", m));
+            } catch (const input_error& e) {
+                throw io_error(fmt::format("dfcouple: fdm::Domain::restore: '{}': material {}: {} (corrupt file)",
+                                           r.path().string(), m, e.what()));
+            }
         zone_ = r.template vector<std::uint32_t>(nz);
         for (std::size_t z = 0; z < nz; ++z)
             if (zone_[z] >= n)
