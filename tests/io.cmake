@@ -1,10 +1,11 @@
-# Tests of the CSV and VTK writers; include()d at the end of tests/CMakeLists.txt,
+# Tests of the CSV and VTK writers and of the state files; include()d at the end of tests/CMakeLists.txt,
 # after dfcouple_add_catch() (cmake/dfcoupleTesting.cmake), which runs
 # dfcouple_tests with DFCOUPLE_TEST_OUT=${DFCOUPLE_TEST_OUT_DIR} (tests/out).
 #
 #   io.writers    the writers and their errors (Catch "[io]~[vtkfiles]")
 #   io.vtk_write  writes the fixed file set into out/vtk (fixture "vtkfiles")
 #   io.vtk_read   reads it back with VTK's own readers (tests/check_vtk.py)
+#   io.state_fuzz mutated state files: refused or restored consistent (1 000; io.state_fuzz_10k: 10 000, slow)
 
 # The read-back needs Debian's python3-vtk9, which the project requires: say so
 # at configure time rather than letting io.vtk_read fail later.
@@ -38,3 +39,8 @@ endif()
 add_test(NAME io.vtk_read
          COMMAND "${DFCOUPLE_VTK_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/check_vtk.py" "${_dfcouple_vtk_dir}")
 set_tests_properties(io.vtk_read PROPERTIES FIXTURES_REQUIRED vtkfiles LABELS io)
+
+# tests/test_state_fuzz.cpp: mutated state files are refused (io_error, state_error) or
+# restored to a consistent state, never a crash; seeded, so the counts are reproducible.
+dfcouple_add_catch(NAME io.state_fuzz FILTER "[state][fuzz]~[slow]" LABELS io)
+dfcouple_add_catch(NAME io.state_fuzz_10k FILTER "[state][fuzz][slow]" LABELS io slow)

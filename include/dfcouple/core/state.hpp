@@ -82,6 +82,12 @@ public:
         f_.write(name_.data(), static_cast<std::streamsize>(n));
         f_.write(reinterpret_cast<const char*>(&len), sizeof len);
         f_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+        counts_.push_back(written_);              // the name's length
+        counts_.push_back(written_ + sizeof n + n);  // the payload's length
+        const std::uint64_t payload = written_ + sizeof n + n + sizeof len;
+        for (const std::uint64_t at : pending_) counts_.push_back(payload + at);
+        written_ = payload + len;
+        pending_.clear();
         open_ = false;
         buf_.clear();
     }
@@ -94,14 +100,19 @@ public:
     template <class T>
         requires raw_storable<T>
     void vector(const std::vector<T>& v) {
+        pending_.push_back(buf_.size());
         value(static_cast<std::uint64_t>(v.size()));
         if (!v.empty()) put(v.data(), v.size() * sizeof(T));
     }
     /// The number of entries that follow, each at least `min_bytes` long (see StateReader::count).
-    void count(std::size_t n, std::size_t /*min_bytes*/) { value(static_cast<std::uint64_t>(n)); }
+    void count(std::size_t n, std::size_t /*min_bytes*/) {
+        pending_.push_back(buf_.size());
+        value(static_cast<std::uint64_t>(n));
+    }
     /// A bool as one byte, 0 or 1 (see StateReader::flag).
     void flag(bool b, std::string_view /*what*/) { value(static_cast<std::uint8_t>(b ? 1 : 0)); }
     void text(std::string_view s) {
+        pending_.push_back(buf_.size());
         value(static_cast<std::uint64_t>(s.size()));
         put(s.data(), s.size());
     }
@@ -137,6 +148,10 @@ public:
         errno = before;
     }
     [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
+    /// The file offsets of every length and count written so far (each section's name
+    /// length and payload length, each array's and text's count), in file order: where
+    /// the counts sit, for a test that forges them.
+    [[nodiscard]] const std::vector<std::uint64_t>& count_offsets() const noexcept { return counts_; }
 
 private:
     void put(const void* p, std::size_t n) {
@@ -149,6 +164,9 @@ private:
     std::ofstream f_;
     std::string name_;
     std::vector<char> buf_;
+    std::vector<std::uint64_t> pending_;  ///< offsets in buf_ of the counts of the open section
+    std::vector<std::uint64_t> counts_;   ///< file offsets of the counts of the ended sections
+    std::uint64_t written_ = sizeof detail::state_magic + sizeof(std::uint32_t);  ///< bytes written (ended sections)
     bool open_ = false;
 };
 

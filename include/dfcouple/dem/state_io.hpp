@@ -166,8 +166,11 @@ private:
             c.finite("body force", b, B.force[b]);
             c.finite("body torque", b, B.torque[b]);
             c.positive("body radius", b, B.radius[b]);
-            c.positive("body mass", b, B.mass[b]);
-            c.positive("body inertia", b, B.inertia[b]);
+            // the integrator multiplies by 1 / m and 1 / I: a subnormal mass would make them infinite
+            for (const auto& [name, m] : {std::pair<const char*, real>{"body mass", B.mass[b]},
+                                          std::pair<const char*, real>{"body inertia", B.inertia[b]}})
+                if (!(std::isfinite(m) && m > 0 && std::isfinite(1 / m)))
+                    c.fail(fmt::format("{}[{}]", name, b), m, "must be finite and > 0, with a finite inverse");
             const Kick& k = P.kick[b];
             if (!(std::isfinite(k.vx) && std::isfinite(k.vy) && std::isfinite(k.w)))
                 c.fail(fmt::format("body kick[{}]", b), fmt::format("({}, {}, {})", k.vx, k.vy, k.w), "must be finite");
