@@ -398,6 +398,91 @@ void run(std::size_t n) {
 
 }  // namespace
 
+namespace {
+
+/// The bytes of values, as a state file holds them.
+template <class... T>
+std::string bytes_of(const T&... v) {
+    std::string s;
+    (s.append(reinterpret_cast<const char*>(&v), sizeof v), ...);
+    return s;
+}
+/// `file` with the bytes at `skip` past the one occurrence of `pattern` replaced by `put`.
+std::string forged(const std::string& file, const std::string& pattern, std::size_t skip, const std::string& put) {
+    const std::size_t at = file.find(pattern);
+    REQUIRE(at != std::string::npos);
+    REQUIRE(file.find(pattern, at + 1) == std::string::npos);
+    std::string s = file;
+    s.replace(at + skip, put.size(), put);
+    return s;
+}
+
+/// Restores the forged bytes into a copy of `part`: the io_error's message, and the
+/// copy unchanged (its save is the original).
+template <class Part>
+std::string refused(const Part& part, const std::string& original, const std::string& bad) {
+    const auto dir = out_dir("state_fuzz");
+    write_bytes(dir / "forged.bin", bad);
+    Part copy = part;
+    const std::string msg = dfcouple::test::message_of<io_error>([&] { copy.restore(dir / "forged.bin"); });
+    CHECK(saved(dir / "scratch.bin", [&](StateWriter& w) { copy.save(w); }) == original);
+    std::printf("  %s\n", msg.c_str());
+    return msg;
+}
+
+}  // namespace
+
+TEST_CASE("state fuzz: forged values are refused naming the field, the index and the value", "[state][fuzz]") {
+    const auto dir = out_dir("state_fuzz");
+    Scene scene;
+    for (int k = 0; k < 300; ++k) scene.cpl->step(scene.dt());
+    const std::string dem = saved(dir / "t_dem.bin", [&](StateWriter& w) { scene.dem.save(w); });
+    const std::string fdm = saved(dir / "t_fdm.bin", [&](StateWriter& w) { scene.fdm.save(w); });
+    const Axi axi = axisymmetric_block();
+    const std::string ax = saved(dir / "t_axi.bin", [&](StateWriter& w) { axi.save(w); });
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::printf("forged state files:\n");
+
+    // DEM: a NaN position, a pebble given to another body, a flag byte of 2
+    const Vec2 x0 = scene.dem.position(0), x1 = scene.dem.position(1);
+    const std::string xs = bytes_of(std::uint64_t{5}, x0.x(), x0.y(), x1.x(), x1.y());  // the pebbles' count is 6
+    CHECK_THAT(refused(scene.dem, dem, forged(dem, xs, 8 + 16, bytes_of(nan))),
+               Catch::Contains("body position[1] = (nan, ") && Catch::Contains("must be finite"));
+    const std::string bodies =
+        bytes_of(std::uint64_t{6}, dem::index_t{0}, dem::index_t{1}, dem::index_t{2}, dem::index_t{3}, dem::index_t{4},
+                 dem::index_t{4});
+    CHECK_THAT(refused(scene.dem, dem, forged(dem, bodies, 8 + 5 * 4, bytes_of(dem::index_t{9}))),
+               Catch::Contains("pebble body[5] = 9: must be 4 (its range)"));
+    std::string flag = dem;
+    flag[flag.size() - 3 * 8 - 2] = 2;  // the lists-stale flag: before stiff_pass, then time, steps, passes
+    CHECK_THAT(refused(scene.dem, dem, flag), Catch::Contains("the lists-stale flag = 2") &&
+                                                  Catch::Contains("where a flag (0 or 1) was expected"));
+
+    // FDM: a friction angle the model refuses, a node mass off its derivation by one ulp, a fixity of 4
+    const std::string mc = bytes_of(1e7, 0.3, 2e4, 30.0);
+    CHECK_THAT(refused(scene.fdm, fdm, forged(fdm, mc, 3 * 8, bytes_of(95.0))),
+               Catch::Contains("material 0") && Catch::Contains("friction") && Catch::Contains("95"));
+    const double m3 = scene.fdm.node_mass(3);
+    std::string masses = bytes_of(std::uint64_t{scene.fdm.node_count()});
+    for (std::size_t i = 0; i < scene.fdm.node_count(); ++i) masses += bytes_of(scene.fdm.node_mass(i));
+    CHECK_THAT(refused(scene.fdm, fdm, forged(fdm, masses, 8 + 3 * 8, bytes_of(std::nextafter(m3, 0.0)))),
+               Catch::Contains("node mass[3] = ") && Catch::Contains("(derived from the mesh and materials)"));
+    std::string fixity = bytes_of(std::uint64_t{scene.fdm.node_count()});
+    for (std::size_t i = 0; i < scene.fdm.node_count(); ++i)
+        fixity += static_cast<char>(scene.fdm.is_fixed(i, 0) + 2 * scene.fdm.is_fixed(i, 1));
+    CHECK_THAT(refused(scene.fdm, fdm, forged(fdm, fixity, 8, std::string(1, '\4'))),
+               Catch::Contains("node fixity[0] = 4: must be 0..3"));
+
+    // axisymmetry: node 4, at r = 0 above the fixed bottom, loses its u_r = 0
+    std::string axis = bytes_of(std::uint64_t{axi.node_count()});
+    for (std::size_t i = 0; i < axi.node_count(); ++i)
+        axis += static_cast<char>(axi.is_fixed(i, 0) + 2 * axi.is_fixed(i, 1));
+    REQUIRE(axi.node_position(4).x() == 0);
+    REQUIRE(axis[8 + 4] == 1);
+    CHECK_THAT(refused(axi, ax, forged(ax, axis, 8 + 4, std::string(1, '\0'))),
+               Catch::Contains("node fixity[4] = 0: must fix x (u_r = 0: the node is on the axis)"));
+}
+
 TEST_CASE("state fuzz: 1 000 mutated state files are refused or restored consistent, never a crash",
           "[state][fuzz]") {
     run(1000);

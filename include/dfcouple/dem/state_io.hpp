@@ -30,6 +30,7 @@
 #include "dfcouple/dem/contact_list.hpp"
 #include "dfcouple/dem/options.hpp"
 #include "dfcouple/dem/particles.hpp"
+#include "dfcouple/dem/stable_step.hpp"
 
 namespace dfcouple::dem {
 
@@ -76,6 +77,10 @@ struct StateIO {
             if (!(std::isfinite(v) && v >= 0)) c.fail(name, v, "must be finite and >= 0");
         c.finite("energy wall_work", e.wall_work);
         if (!(std::isfinite(d.time_) && d.time_ >= 0)) c.fail("time", d.time_, "must be finite and >= 0");
+        // each value valid, the whole may still leave no step: a mass near the bottom of
+        // the double range over a stiffness (k / m overflows)
+        const real dt = critical_step<Law>(d.p_, d.stiff_, d.law_, d.wall_laws_);
+        if (!(dt > 0)) c.fail("the critical step of the restored masses and stiffnesses", dt, "must be > 0");
     }
 
 private:
