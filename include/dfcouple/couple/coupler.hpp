@@ -241,6 +241,21 @@ public:
             throw io_error(fmt::format("dfcouple: Coupler::restore '{}': substeps = {}, check_stable_step = {}, "
                                        "time = {} (corrupt file)",
                                        r.path().string(), o.substeps, check, t));
+        // the last exchange, as a step leaves it: steps and impulses finite, bounds > 0 (or +inf)
+        const CoupledStableStep& s = last.stable;
+        const auto fin = [](const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); };
+        if (!(std::isfinite(last.dt) && last.dt >= 0 && std::isfinite(last.substep_dt) && last.substep_dt >= 0 &&
+              last.substeps >= 1 && fin(last.substep_impulse) && fin(last.continuum_impulse) && s.continuum > 0 &&
+              s.discrete > 0 && s.window > 0 && std::isfinite(s.interface_omega2) && s.interface_omega2 >= 0 &&
+              s.substeps >= 1))
+            throw io_error(fmt::format("dfcouple: Coupler::restore '{}': the last exchange (dt = {}, substep dt = {}, "
+                                       "substeps = {}, impulses ({}, {}) and ({}, {}); stable step: continuum {}, "
+                                       "discrete {}, interface omega^2 {}, substeps {}, window {}) is not one a step "
+                                       "leaves (corrupt file)",
+                                       r.path().string(), last.dt, last.substep_dt, last.substeps,
+                                       last.substep_impulse.x(), last.substep_impulse.y(), last.continuum_impulse.x(),
+                                       last.continuum_impulse.y(), s.continuum, s.discrete, s.interface_omega2,
+                                       s.substeps, s.window));
         if constexpr (std::copyable<D> && std::copyable<C>) {
             D d = d_;
             C c = c_;

@@ -69,13 +69,13 @@ struct StateIO {
         check_contacts(d, c);
         check_bonds(d, c);
         const EnergyAccounts& e = d.energy_;
-        const std::pair<const char*, real> books[] = {{"energy friction", e.friction},
-                                                      {"energy dashpot", e.dashpot},
-                                                      {"energy local_damping", e.local_damping},
-                                                      {"energy bond_breakage", e.bond_breakage}};
-        for (const auto& [name, v] : books)
-            if (!(std::isfinite(v) && v >= 0)) c.fail(name, v, "must be finite and >= 0");
-        c.finite("energy wall_work", e.wall_work);
+        // finite only: slip and damping work are evaluated at sampled velocities and
+        // may dip below 0 by a rounding, so a sign check could refuse a file save() wrote
+        const std::pair<const char*, real> books[] = {
+            {"energy friction", e.friction},           {"energy dashpot", e.dashpot},
+            {"energy local_damping", e.local_damping}, {"energy bond_breakage", e.bond_breakage},
+            {"energy wall_work", e.wall_work}};
+        for (const auto& [name, v] : books) c.finite(name, v);
         if (!(std::isfinite(d.time_) && d.time_ >= 0)) c.fail("time", d.time_, "must be finite and >= 0");
         // each value valid, the whole may still leave no step: a mass near the bottom of
         // the double range over a stiffness (k / m overflows)
