@@ -249,7 +249,7 @@ Counts fuzz(std::size_t n, std::uint64_t seed) {
     REQUIRE(scene.dem.contact_count() >= 1);
     REQUIRE(scene.dem.wall_contact_count() >= 3);
 
-    std::vector<Target> targets(4);
+    std::vector<Target> targets(5);
     const auto scratch = dir / "scratch.bin";
     {
         Target& t = targets[0];
@@ -309,6 +309,25 @@ Counts fuzz(std::size_t n, std::uint64_t seed) {
         };
         t.unchanged = [&scene, &t, scratch] {
             return saved(scratch, [&](StateWriter& w) { scene.cpl->save(w); }) == t.original;
+        };
+    }
+    {
+        // the DEM file into a domain of no bodies: the restored arrays are not sized by the old ones
+        Target& t = targets[4];
+        t.name = "dem into an empty domain";
+        t.original = targets[0].original;
+        t.counts = targets[0].counts;
+        const auto empty = std::make_shared<Scene::Dem>(scene.dem.contact_params());
+        const std::string blank = saved(dir / "empty.bin", [&](StateWriter& w) { empty->save(w); });
+        auto copy = std::make_shared<Scene::Dem>(*empty);
+        t.restore = [&t, empty, copy, scratch](const std::filesystem::path& p, bool step) {
+            *copy = *empty;
+            copy->restore(p);
+            return step ? dem_consistent(*copy)
+                        : saved(scratch, [&](StateWriter& w) { copy->save(w); }) == t.original;
+        };
+        t.unchanged = [copy, blank, scratch] {  // after a refusal: still empty
+            return saved(scratch, [&](StateWriter& w) { copy->save(w); }) == blank;
         };
     }
     for (const Target& t : targets) {  // the unmutated files restore, and save as they were

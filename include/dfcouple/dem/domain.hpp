@@ -478,6 +478,7 @@ public:
         StateIO<Domain>::check(tmp, r.path());  // every value, index and flag, before they are used
         tmp.p_.update_discs();
         tmp.p_.update_inverse();
+        StateIO<Domain>::check_step(tmp, r.path());
         tmp.c_.forget_span();  // the pair list is another one now
         tmp.crit_ = -1;
         *this = std::move(tmp);

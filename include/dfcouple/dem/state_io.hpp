@@ -77,10 +77,14 @@ struct StateIO {
             {"energy wall_work", e.wall_work}};
         for (const auto& [name, v] : books) c.finite(name, v);
         if (!(std::isfinite(d.time_) && d.time_ >= 0)) c.fail("time", d.time_, "must be finite and >= 0");
-        // each value valid, the whole may still leave no step: a mass near the bottom of
-        // the double range over a stiffness (k / m overflows)
+    }
+    /// After check() and the derived arrays (1 / m, 1 / I): each value valid, the whole
+    /// may still leave no step (a mass near the bottom of the double range over a
+    /// stiffness: k / m overflows).
+    static void check_step(const D& d, const std::filesystem::path& path) {
         const real dt = critical_step<Law>(d.p_, d.stiff_, d.law_, d.wall_laws_);
-        if (!(dt > 0)) c.fail("the critical step of the restored masses and stiffnesses", dt, "must be > 0");
+        if (!(dt > 0))
+            Check{path}.fail("the critical step of the restored masses and stiffnesses", dt, "must be > 0");
     }
 
 private:
