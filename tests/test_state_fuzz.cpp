@@ -24,6 +24,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -251,42 +252,22 @@ Counts fuzz(std::size_t n, std::uint64_t seed) {
 
     std::vector<Target> targets(5);
     const auto scratch = dir / "scratch.bin";
-    {
-        Target& t = targets[0];
-        t.name = "dem";
-        t.original = saved(dir / "dem.bin", [&](StateWriter& w) { scene.dem.save(w); }, &t.counts);
-        auto copy = std::make_shared<Scene::Dem>(scene.dem);
-        t.restore = [&scene, &t, copy](const std::filesystem::path& p, bool step) {
-            *copy = scene.dem;
+    // a part's own file, restored into a fresh copy of the part
+    const auto copy_target = [&](Target& t, const char* name, const char* file, const auto& part, auto consistent) {
+        using Part = std::decay_t<decltype(part)>;
+        t.name = name;
+        t.original = saved(dir / file, [&](StateWriter& w) { part.save(w); }, &t.counts);
+        auto copy = std::make_shared<Part>(part);
+        t.restore = [&part, &t, copy, consistent](const std::filesystem::path& p, bool step) {
+            *copy = part;
             copy->restore(p);
-            return step ? dem_consistent(*copy) : t.unchanged();
+            return step ? consistent(*copy) : t.unchanged();
         };
         t.unchanged = [copy, &t, scratch] { return saved(scratch, [&](StateWriter& w) { copy->save(w); }) == t.original; };
-    }
-    {
-        Target& t = targets[1];
-        t.name = "fdm Mohr-Coulomb";
-        t.original = saved(dir / "fdm.bin", [&](StateWriter& w) { scene.fdm.save(w); }, &t.counts);
-        auto copy = std::make_shared<Scene::Fdm>(scene.fdm);
-        t.restore = [&scene, &t, copy](const std::filesystem::path& p, bool step) {
-            *copy = scene.fdm;
-            copy->restore(p);
-            return step ? fdm_consistent(*copy) : t.unchanged();
-        };
-        t.unchanged = [copy, &t, scratch] { return saved(scratch, [&](StateWriter& w) { copy->save(w); }) == t.original; };
-    }
-    {
-        Target& t = targets[2];
-        t.name = "fdm axisymmetric elastic";
-        t.original = saved(dir / "axi.bin", [&](StateWriter& w) { axi.save(w); }, &t.counts);
-        auto copy = std::make_shared<Axi>(axi);
-        t.restore = [&axi, &t, copy](const std::filesystem::path& p, bool step) {
-            *copy = axi;
-            copy->restore(p);
-            return step ? fdm_consistent(*copy) : t.unchanged();
-        };
-        t.unchanged = [copy, &t, scratch] { return saved(scratch, [&](StateWriter& w) { copy->save(w); }) == t.original; };
-    }
+    };
+    copy_target(targets[0], "dem", "dem.bin", scene.dem, [](Scene::Dem& d) { return dem_consistent(d); });
+    copy_target(targets[1], "fdm Mohr-Coulomb", "fdm.bin", scene.fdm, [](Scene::Fdm& f) { return fdm_consistent(f); });
+    copy_target(targets[2], "fdm axisymmetric elastic", "axi.bin", axi, [](Axi& f) { return fdm_consistent(f); });
     {
         Target& t = targets[3];
         t.name = "coupled";
