@@ -1,5 +1,5 @@
-# Tests of the CSV and VTK writers and of the state files; include()d at the end of tests/CMakeLists.txt,
-# after dfcouple_add_catch() (cmake/dfcoupleTesting.cmake), which runs
+# Tests of the CSV and VTK writers and of the state files; include()d at the end of
+# tests/CMakeLists.txt, after dfcouple_add_catch() (cmake/dfcoupleTesting.cmake), which runs
 # dfcouple_tests with DFCOUPLE_TEST_OUT=${DFCOUPLE_TEST_OUT_DIR} (tests/out).
 #
 #   io.writers    the writers and their errors (Catch "[io]~[vtkfiles]")

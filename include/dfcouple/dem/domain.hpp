@@ -19,6 +19,7 @@
 //   stable_step.hpp     the critical step from the stiffness sums (rule: timestep.hpp)
 //   diagnostics.hpp     energies, momenta, contact statistics, the contact network
 //   renumber.hpp        bodies in bin order (sort_bodies)
+//   state_io.hpp        the checks of a restored state (restore)
 //
 // - Shear increments come from the relative DISPLACEMENT of the contact points since
 //   the last force pass (a wall's own displacement included: the coupler holds walls
@@ -32,7 +33,7 @@
 //   in one step, or a pebble goes through a wall (tunnelling).
 // - save() / restore(): the whole state to a binary file, or as the section
 //   "dem::Domain" of a larger one (core/state.hpp); a restored run continues
-//   bit-identically.
+//   bit-identically; every restored value is checked before it is used (state_io.hpp).
 // - Speed (docs/dem.md, "Where the time goes"): a fast path for bodies that are single
 //   discs at their centre, a compact pair list, and OpenMP (when built with it, through
 //   core/parallel.hpp) over the pair pass and the body loop of integrate():
