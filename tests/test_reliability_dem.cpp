@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -296,4 +297,114 @@ TEST_CASE("coincident discs and a disc centred on a wall get a defined contact, 
         CHECK(d.force(0).y() == Approx(-law.kn * 0.01).epsilon(1e-12));
         CHECK(d.force(0).x() == Approx(0).margin(1e-12));
     }
+}
+
+namespace {
+
+/// Two bodies of `shape` (a disc when empty) head-on along x, each moving 0.9 R per step
+/// at dt = 0.01 s, under a contact far too soft to stop them (the step is stable by the
+/// estimate), not yet in contact.
+Domain<> head_on(const dem::ClumpTemplate& shape = {}) {
+    Domain<> d(LinearContact::params{1.0, 0.5, 0.5, 0});
+    const double v = 0.9 * R / 0.01;
+    if (shape.pebbles.empty()) {
+        d.add_disc(Vec2(-1.25 * R, 0), R, rho, Vec2(v, 0));
+        d.add_disc(Vec2(1.25 * R, 0), R, rho, Vec2(-v, 0));
+    } else {
+        d.add_clump(shape, Vec2(-1.25 * R, 0), 0, rho, Vec2(v, 0));
+        d.add_clump(shape, Vec2(1.25 * R, 0), 0, rho, Vec2(-v, 0));
+    }
+    return d;
+}
+
+}  // namespace
+
+TEST_CASE("two discs that pass through each other in one step are stopped, naming both", "[dem][reliability]") {
+    Domain<> d = head_on();
+    const double dt = 0.01;
+    d.step(dt);  // 2.5 R -> 0.7 R apart: touching, not yet through
+    REQUIRE((d.position(1) - d.position(0)).x() == Approx(0.7 * R).epsilon(1e-9));
+    REQUIRE(dt <= d.options().safety * d.critical_dt());  // stable by the estimate: it cannot tell
+    d.step(dt);  // 0.7 R -> -1.1 R: the move through, which the next pass finds
+    REQUIRE(d.position(0).x() > d.position(1).x());
+    const Domain<> copy = d;
+    const std::string msg = message_of<instability_error>([&] { d.step(dt); });
+    std::printf("[dem][reliability] discs through each other: %s\n", msg.c_str());
+    // the one pass in contact (overlap 1.3 R, k = 1 N/m) slowed each by F dt / m =
+    // 1.3e-4 / 0.8168 = 1.59e-4 m/s: 0.899841 m/s, and they ended 0.7 R - 2 v dt apart
+    const double m = rho * std::numbers::pi * R * R, v = 0.9 - 1.3 * R * 1.0 * dt / m;
+    CHECK(d.velocity(0).x() == Approx(v).epsilon(1e-12));
+    CHECK(d.position(0).x() - d.position(1).x() == Approx(2 * v * dt - 0.7 * R).epsilon(1e-9));
+    CHECK(msg ==
+          "dfcouple: dem::Domain pebble 0 of body 0 and pebble 1 of body 1 passed through each other at step 2 "
+          "(t = 0.02 s, dt = 0.01 s, speeds 0.899841 and 0.899841 m/s, radii 0.01 and 0.01 m, centres now 0.0109968 "
+          "m apart): the contact is too soft for the impact or the step too large");
+    // the failing step moved nothing and counted nothing; a second try finds them again
+    CHECK(d.step_count() == copy.step_count());
+    CHECK(d.time() == copy.time());
+    for (std::size_t b = 0; b < 2; ++b) {
+        CHECK(d.position(b) == copy.position(b));
+        CHECK(d.velocity(b) == copy.velocity(b));
+    }
+    CHECK(message_of<instability_error>([&] { d.step(0.5 * dt); }) == msg);
+    // a contact firm enough stops them: the same approach, no crossing, they part
+    Domain<> firm(LinearContact::params{1e5, 5e4, 0.5, 0});
+    firm.add_disc(Vec2(-1.25 * R, 0), R, rho, Vec2(0.9, 0));
+    firm.add_disc(Vec2(1.25 * R, 0), R, rho, Vec2(-0.9, 0));
+    firm.compute_forces();
+    const double h = 0.2 * firm.critical_dt();
+    for (int k = 0; k < 2000; ++k) firm.step(h);
+    CHECK(firm.position(0).x() < firm.position(1).x() - 2 * R);
+    CHECK(firm.velocity(0).x() < 0);
+}
+
+TEST_CASE("two clumps whose pebbles pass through each other are stopped the same way", "[dem][reliability]") {
+    const dem::ClumpTemplate pair{{{Vec2(0, -0.5 * R), 0.5 * R}, {Vec2(0, 0.5 * R), 0.5 * R}}};
+    Domain<> d = head_on(pair);
+    std::string msg;
+    std::size_t steps = 0;
+    try {
+        for (int k = 0; k < 10; ++k) {
+            steps = d.step_count();
+            d.step(0.01);
+        }
+    } catch (const instability_error& e) {
+        msg = e.what();
+    }
+    std::printf("[dem][reliability] clumps through each other: %s\n", msg.c_str());
+    // pebble 0 (body 0, below) and pebble 2 (body 1, below) cross first in the pair list;
+    // they touched at the pass before (0.7 R apart) and are apart now (1.1 R > 2 x 0.5 R)
+    CHECK_THAT(msg, Catch::StartsWith("dfcouple: dem::Domain pebble 0 of body 0 and pebble 2 of body 1 passed "
+                                      "through each other at step 2 "));
+    CHECK(steps == 2);
+    CHECK(d.step_count() == 2);
+}
+
+TEST_CASE("settling piles of discs and of clumps never trip the through-each-other check", "[dem][reliability]") {
+    // the disc pile: 3000 steps in pile(), 3000 more here, contacts with shear history
+    Domain<> d = pile();
+    const double dt = 0.2 * d.critical_dt();
+    const double ke0 = d.kinetic_energy();
+    REQUIRE_NOTHROW([&] {
+        for (int k = 0; k < 3000; ++k) d.step(dt);
+    }());
+    std::printf("[dem][reliability] disc pile: %zu contacts, kinetic energy %.3g -> %.3g J\n", d.contact_count(), ke0,
+                d.kinetic_energy());
+    CHECK(d.contact_count() >= 40);
+    CHECK(d.kinetic_energy() < ke0);
+    // a pile of three-pebble clumps dropped into a box, settled
+    Domain<> c(LinearContact::params{1e6, 5e5, 0.5, 0.1}, DomainOptions{.gravity = Vec2(0, -9.81)});
+    test::add_box(c, 12 * R, 30 * R);
+    const dem::ClumpTemplate tri{{{Vec2(-0.6 * R, 0), 0.6 * R}, {Vec2(0.6 * R, 0), 0.6 * R}, {Vec2(0, 0.9 * R), 0.6 * R}}};
+    for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 4; ++i) c.add_clump(tri, Vec2((3 * i + 1.5) * R, (3 * j + 1.6) * R), 0.3 * (i + j), rho);
+    c.compute_forces();
+    const double h = 0.2 * c.critical_dt();
+    REQUIRE_NOTHROW([&] {
+        for (int k = 0; k < 6000; ++k) c.step(h);
+    }());
+    std::printf("[dem][reliability] clump pile: %zu contacts, %zu wall contacts, kinetic energy %.3g J\n",
+                c.contact_count(), c.wall_contact_count(), c.kinetic_energy());
+    CHECK(c.contact_count() >= 30);
+    CHECK(c.kinetic_energy() < 1e-3 * rho * 12 * R * 30 * R * 9.81 * R);  // at rest against its weight's scale
 }

@@ -19,6 +19,21 @@
 // A wall's velocity (for dashpots) is that of its nodes; shear springs use the wall's
 // displacement, so the step change of a frozen wall is seen at once.
 //
+// A refused step changes nothing. step(dt) first makes every check that can refuse it
+// (dt, the coupled estimate, the continuum's and the discrete substep's own stable-step
+// checks, the interface's validation), then keeps what the window may change: a copy of
+// the discrete domain (copy-assigned into one kept object, so no allocation once grown;
+// the dem::Domain's force passes change its contacts' history, which its own atomic
+// integration does not undo), a copy of the interface (its split statistics), and for
+// the continuum either its coupling forces on the interface nodes, when it has atomic
+// steps (fdm::Domain: the coupler turns set_atomic_steps(true) on, a mode with the same
+// arithmetic), or else a copy. A fault found in the window (an instability_error or an
+// input_error from either domain, the interface or the observer) swaps them back and is
+// rethrown: both domains, the interface and the coupler's time, step count and last
+// exchange are as before, and a smaller dt goes on as a fresh run would. Types that
+// cannot be copied are stepped without that undo (Coupler::atomic is then false).
+// docs/coupling.md ("A refused step") gives the cost.
+//
 // save(path) / restore(path), offered when both domains offer save(StateWriter&) and
 // restore(StateReader&): one state file (core/state.hpp) with the section "Coupler"
 // (time, step count, options, the last exchange), followed by the discrete and the
@@ -35,6 +50,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -117,7 +133,14 @@ public:
         return coupled_stable_step(ctraits::critical_dt(c_), dtraits::critical_dt(d_), w2, opt_.substeps);
     }
 
-    /// One continuum step of length dt, with `substeps` discrete steps of dt / n.
+    /// One continuum step of length dt, with `substeps` discrete steps of dt / n. All or
+    /// nothing: every check that can refuse the step (dt, the coupled estimate, each
+    /// domain's own stable-step check, the interface) runs before either domain moves,
+    /// and a fault found while stepping (a DEM body that moves too far, a pebble through
+    /// a wall or another pebble, a non-finite state or coupling force, an FDM runaway or
+    /// inverted zone) leaves both domains, the interface and the coupler exactly as they
+    /// were (see "A refused step" in the header comment); the caller can catch, lower dt
+    /// and go on.
     void step(real dt) {
         if (!(std::isfinite(dt) && dt > 0)) fail_input("Coupler::step dt", dt, "must be finite and > 0");
         using clock = std::chrono::steady_clock;
@@ -142,39 +165,39 @@ public:
         }
         const int n = opt_.substeps;
         const real h = dt / n;
+        check_domain_steps(dt, h, rec.stable);
         rec.dt = dt;
         rec.substep_dt = h;
         rec.substeps = n;
 
-        i_.apply_kinematics(c_, d_);
-        for (std::size_t k : nodes_) nodal_[k] = Vec2::Zero();
-        lap(&CouplerPhaseTimes::kinematics);
-        for (int s = 0; s < n; ++s) {
-            dtraits::compute_forces(d_);
-            if (observer_) observer_(d_, c_, i_, s);
-            lap(&CouplerPhaseTimes::discrete);
-            rec.substep_impulse += i_.accumulate_loads(d_, c_, std::span<Vec2>(nodal_), h);
-            lap(&CouplerPhaseTimes::loads);
-            dtraits::integrate(d_, h);
-            lap(&CouplerPhaseTimes::discrete);
+        keep();
+        try {
+            window(rec, dt, h, lap);
+        } catch (...) {
+            roll_back();
+            throw;
         }
-        for (std::size_t k : nodes_) {
-            const Vec2 f = nodal_[k] / dt;
-            if (!f.allFinite())
-                throw instability_error(fmt::format("dfcouple: coupling force on continuum node {} is not finite "
-                                                    "at step {} (t = {:.6g} s)",
-                                                    k, steps_, time_));
-            ctraits::set_coupling_force(c_, k, f);
-            rec.continuum_impulse += f * dt;
-        }
-        lap(&CouplerPhaseTimes::coupling);
-        ctraits::step(c_, dt);
-        lap(&CouplerPhaseTimes::continuum);
         if (times_) ++times_->steps;
         time_ += dt;
         ++steps_;
         last_ = rec;
     }
+
+    /// How a refused step is undone for these domain types (see the header comment).
+    /// discrete: the discrete domain is copied before the window (it must be copyable);
+    /// continuum_atomic: the continuum's own steps are atomic (set_atomic_steps) and its
+    /// coupling forces are kept; continuum_copy: the continuum is copied instead;
+    /// interface: the interface (its statistics) is copied.
+    static constexpr bool rolls_back_discrete = std::copyable<D>;
+    static constexpr bool rolls_back_continuum_atomic = requires(C& c, const C& cc, std::size_t k, const Vec2& f) {
+        { cc.atomic_steps() } -> std::convertible_to<bool>;
+        c.set_atomic_steps(true);
+        { cc.coupling_force(k) } -> std::convertible_to<Vec2>;
+    };
+    static constexpr bool rolls_back_continuum = rolls_back_continuum_atomic || std::copyable<C>;
+    static constexpr bool rolls_back_interface = std::copyable<I>;
+    /// A refused step leaves everything as it was (both domains and the interface roll back).
+    static constexpr bool atomic = rolls_back_discrete && rolls_back_continuum && rolls_back_interface;
 
     /// Writes the coupler's time, step count, options and last exchange, then both
     /// domains, to one state file; io_error naming the path on failure.
@@ -268,6 +291,105 @@ public:
     [[nodiscard]] std::span<const std::size_t> interface_nodes() const noexcept { return nodes_; }
 
 private:
+    /// The window itself: kinematics, the n discrete substeps with their loads, the
+    /// coupling forces, the continuum step. May throw at any point; step() rolls back.
+    template <class Lap>
+    void window(ExchangeRecord& rec, real dt, real h, const Lap& lap) {
+        const int n = opt_.substeps;
+        i_.apply_kinematics(c_, d_);
+        for (std::size_t k : nodes_) nodal_[k] = Vec2::Zero();
+        lap(&CouplerPhaseTimes::kinematics);
+        for (int s = 0; s < n; ++s) {
+            dtraits::compute_forces(d_);
+            if (observer_) observer_(d_, c_, i_, s);
+            lap(&CouplerPhaseTimes::discrete);
+            rec.substep_impulse += i_.accumulate_loads(d_, c_, std::span<Vec2>(nodal_), h);
+            lap(&CouplerPhaseTimes::loads);
+            dtraits::integrate(d_, h);
+            lap(&CouplerPhaseTimes::discrete);
+        }
+        // every coupling force is checked before the first is set (a partial set would
+        // be one more thing to undo)
+        for (std::size_t k : nodes_) {
+            const Vec2 f = nodal_[k] / dt;
+            if (!f.allFinite())
+                throw instability_error(fmt::format("dfcouple: coupling force on continuum node {} is not finite "
+                                                    "at step {} (t = {:.6g} s); the coupled step was not applied",
+                                                    k, steps_, time_));
+        }
+        for (std::size_t k : nodes_) {
+            const Vec2 f = nodal_[k] / dt;
+            ctraits::set_coupling_force(c_, k, f);
+            rec.continuum_impulse += f * dt;
+        }
+        lap(&CouplerPhaseTimes::coupling);
+        ctraits::step(c_, dt);
+        lap(&CouplerPhaseTimes::continuum);
+    }
+
+    /// The domains' own stable-step checks, made here before either moves (each would
+    /// otherwise refuse inside the window): the continuum's dt against its critical_dt()
+    /// when its check is on (fdm::Domain's criterion), the discrete substep against
+    /// safety x critical_dt() when its check is on (dem::Domain's). The coupled estimate,
+    /// when checked, already keeps dt below the continuum's; the discrete safety factor
+    /// is the discrete domain's own.
+    void check_domain_steps(real dt, real h, const CoupledStableStep& s) const {
+        if constexpr (requires { { c_.check_stable_step() } -> std::convertible_to<bool>; }) {
+            if (c_.check_stable_step() && dt > s.continuum * (1 + 1e-12))
+                throw input_error(fmt::format(
+                    "dfcouple: Coupler::step dt = {:.6g} s exceeds the continuum's critical time step {:.6g} s (its "
+                    "stable-step check is on); reduce dt; neither domain was moved",
+                    dt, s.continuum));
+        }
+        if constexpr (requires {
+                          { d_.check_stable_step() } -> std::convertible_to<bool>;
+                          { d_.options().safety } -> std::convertible_to<real>;
+                      }) {
+            const real safety = d_.options().safety;
+            if (d_.check_stable_step() && h > safety * s.discrete)
+                throw input_error(fmt::format(
+                    "dfcouple: Coupler::step substep dt = {:.6g} s (dt = {:.6g} s / {} substeps) exceeds the discrete "
+                    "domain's stable limit safety x critical_dt = {:.6g} x {:.6g} = {:.6g} s; reduce dt or raise "
+                    "substeps; neither domain was moved",
+                    h, dt, opt_.substeps, safety, s.discrete, safety * s.discrete));
+        }
+    }
+
+    /// What a refused window must restore, taken before it starts (only the parts the
+    /// types allow: see rolls_back_*). The copies are assigned into kept objects, so
+    /// their arrays are reused and a step allocates nothing once they are grown.
+    void keep() {
+        if constexpr (rolls_back_discrete) {
+            if (saved_d_) *saved_d_ = d_;
+            else saved_d_.emplace(d_);
+        }
+        if constexpr (rolls_back_continuum_atomic) {
+            // a continuum step that fails must not be applied: the coupler needs its atomic
+            // mode (a mode of the object, not of the state file; the same arithmetic)
+            if (!c_.atomic_steps()) c_.set_atomic_steps(true);
+            saved_force_.resize(nodes_.size());
+            for (std::size_t k = 0; k < nodes_.size(); ++k) saved_force_[k] = c_.coupling_force(nodes_[k]);
+        } else if constexpr (std::copyable<C>) {
+            if (saved_c_) *saved_c_ = c_;
+            else saved_c_.emplace(c_);
+        }
+        if constexpr (rolls_back_interface) {
+            if (saved_i_) *saved_i_ = i_;
+            else saved_i_.emplace(i_);
+        }
+    }
+    /// Puts back what keep() took (swapped: the kept objects keep their arrays).
+    void roll_back() {
+        using std::swap;
+        if constexpr (rolls_back_discrete) swap(d_, *saved_d_);
+        if constexpr (rolls_back_continuum_atomic) {
+            for (std::size_t k = 0; k < nodes_.size(); ++k) ctraits::set_coupling_force(c_, nodes_[k], saved_force_[k]);
+        } else if constexpr (std::copyable<C>) {
+            swap(c_, *saved_c_);
+        }
+        if constexpr (rolls_back_interface) swap(i_, *saved_i_);
+    }
+
     /// Validate the interface against both domains and take its node list.
     void refresh() {
         if constexpr (requires { i_.validate(d_, c_); }) i_.validate(d_, c_);
@@ -307,6 +429,12 @@ private:
     ExchangeObserver observer_;
     std::size_t elements_ = 0, walls_ = 0;  ///< the interface's element and the discrete wall count at the last refresh()
     CouplerPhaseTimes* times_ = nullptr;
+    // a refused step's undo (keep() / roll_back()): the discrete domain, the interface and
+    // (without atomic continuum steps) the continuum as they were, or the coupling forces
+    std::optional<D> saved_d_;
+    std::optional<C> saved_c_;
+    std::optional<I> saved_i_;
+    std::vector<Vec2> saved_force_;
     real time_ = 0;
     std::size_t steps_ = 0;
     ExchangeRecord last_;

@@ -238,7 +238,11 @@ public:
         }
         const PassSetup<Law> s{&law_, wall_laws_.data(), opt_.gravity, stiff_pass_ ? stiff_.data() : nullptr,
                                opt_.correct_contact_timing && p_.last_dt > 0, opt_.energy_accounts};
-        pair_pass_.pairs(p_, c_, s, energy_);
+        // two pebbles through each other: stop before the walls and the bookkeeping, as the
+        // wall pass's tunnelling does (no body moved, nothing counted, the motion since
+        // the last pass kept, so a second try finds them again)
+        if (const std::size_t q = pair_pass_.pairs(p_, c_, s, energy_); q != ForcePass<Law>::no_pair) [[unlikely]]
+            ForcePass<Law>::throw_crossed(p_, c_, q, steps_, time_);
         if (!bonds_.empty())
             bonds_.pass(p_, c_, law_, ForceSink{p_.bodies.force.data(), p_.bodies.torque.data(), s.stiff},
                         opt_.energy_accounts, energy_);

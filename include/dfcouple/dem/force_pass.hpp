@@ -16,6 +16,18 @@
 // are added in thread order. A run is thus deterministic for a given thread count;
 // different thread counts differ by the rounding of the sums. (Its chunks are its own,
 // not parallel::static_chunk: a chunk must own whole bodies to write their sums.)
+//
+// Two pebbles that passed through each other since the last pass (a contact too soft
+// to stop them): a touching pair whose centre-to-centre vector d now points against the
+// one of the last pass, d - (u_j - u_i) with u the centres' displacements since it
+// (d . d_last < 0). For discs that is every crossing: each body moves less than its
+// radius in a step (integrator.hpp), so |u_j - u_i| < r_i + r_j, and a pair apart at
+// the last pass cannot have crossed, one touching then is still touching if it crossed.
+// A clump's pebbles may be smaller than the clump's radius: the clump path also tests
+// the pairs that touched at the last pass and are apart now (a pebble pair that jumps
+// clean across, touching at neither pass, is not seen). The pass goes on (it cannot
+// throw) and returns the first such pair in list order (the same for any thread
+// count); the domain stops with its message.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -23,7 +35,10 @@
 #include <utility>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "dfcouple/core/contact.hpp"
+#include "dfcouple/core/error.hpp"
 #include "dfcouple/core/parallel.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/dem/contact_list.hpp"
@@ -57,23 +72,38 @@ public:
     using law_params = typename Law::params;
     using law_state = typename Law::state;
     using Pair = PairContact<Law>;
+    /// pairs()' answer when no two pebbles passed through each other.
+    static constexpr std::size_t no_pair = static_cast<std::size_t>(-1);
 
     /// The bodies' sums reset (gravity, no torque, no stiffness), then every candidate
-    /// pebble pair that is not bonded.
-    void pairs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
-        if (const int nt = parallel::threads(C.pairs.size(), parallel_min); nt > 1) {
-            threaded(nt, P, C, s, E);
-            return;
-        }
+    /// pebble pair that is not bonded. Returns the first pair (index in C.pairs) whose
+    /// pebbles passed through each other since the last pass, or no_pair.
+    std::size_t pairs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
+        if (const int nt = parallel::threads(C.pairs.size(), parallel_min); nt > 1) return threaded(nt, P, C, s, E);
         const std::size_t nb = P.bodies.size();
         for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
-        range<false>(P, C, s, 0, C.pairs.size(), ForceSink{P.bodies.force.data(), P.bodies.torque.data(), s.stiff}, E);
+        return range<false>(P, C, s, 0, C.pairs.size(),
+                            ForceSink{P.bodies.force.data(), P.bodies.torque.data(), s.stiff}, E);
+    }
+
+    /// Stops the run at pair q of C, whose pebbles pairs() found through each other (the
+    /// move of the step before the pass: `step`, `time` as the wall pass's tunnelling).
+    [[noreturn]] static void throw_crossed(const Particles& P, const ContactList<Law>& C, std::size_t q,
+                                           std::size_t step, real time) {
+        const Pair& c = C.pairs[q];
+        const index_t bi = P.pbody(c.i), bj = P.pbody(c.j);
+        throw instability_error(fmt::format(
+            "dfcouple: dem::Domain pebble {} of body {} and pebble {} of body {} passed through each other at step {} "
+            "(t = {:.6g} s, dt = {:.6g} s, speeds {:.6g} and {:.6g} m/s, radii {:.6g} and {:.6g} m, centres now "
+            "{:.6g} m apart): the contact is too soft for the impact or the step too large",
+            c.i, bi, c.j, bj, step, time, P.last_dt, P.bodies.v[bi].norm(), P.bodies.v[bj].norm(), P.pr(c.i),
+            P.pr(c.j), (P.px(c.j) - P.px(c.i)).norm()));
     }
 
     [[nodiscard]] std::size_t memory_bytes() const noexcept {
         std::size_t n = 0;
         const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
-        add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_);
+        add(thread_force_); add(thread_torque_); add(thread_stiff_); add(thread_energy_); add(thread_crossed_);
         return n;
     }
 
@@ -90,7 +120,7 @@ private:
     /// chunk's, and sums into them directly; the few bodies it reaches beyond (at most
     /// pair_span() on) go to its band buffer, added in thread order after all chunks are
     /// done, as are the threads' energy books.
-    void threaded(int nt, Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
+    std::size_t threaded(int nt, Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size(), nc = C.pairs.size();
         const bool stiff = s.stiff != nullptr;
         const std::size_t span = std::min(C.pair_span(P) + 1, nb);
@@ -101,6 +131,7 @@ private:
         }
         if (stiff && thread_stiff_.size() != extra * span) thread_stiff_.resize(extra * span);
         thread_energy_.assign(static_cast<std::size_t>(nt), EnergyAccounts{});
+        thread_crossed_.assign(static_cast<std::size_t>(nt), no_pair);
         const Pair* pp = C.pairs.data();
         // chunk u's first pair and first body among m chunks
         const auto start = [&](std::size_t u, std::size_t m) -> std::size_t {
@@ -132,7 +163,7 @@ private:
             const parallel::Range own = tm.chunk(nb);
             for (std::size_t b = own.begin; b < own.end; ++b) reset_sums(P, s, b);
             tm.barrier();
-            range<true>(P, C, s, start(t, m), start(t + 1, m), K, thread_energy_[t]);
+            thread_crossed_[t] = range<true>(P, C, s, start(t, m), start(t + 1, m), K, thread_energy_[t]);
         }));
         for (std::size_t u = 0; u + 1 < size; ++u) {
             const std::size_t b0 = first_body(u + 1, size), len = band_length(u, size);
@@ -142,26 +173,30 @@ private:
                 if (stiff) s.stiff[b0 + k].merge(thread_stiff_[u * span + k]);
             }
         }
+        std::size_t crossed = no_pair;
         for (std::size_t t = 0; t < size; ++t) {
             const EnergyAccounts& e = thread_energy_[t];
             E.friction += e.friction;
             E.dashpot += e.dashpot;
+            crossed = std::min(crossed, thread_crossed_[t]);  // chunks in list order: the first pair
         }
+        return crossed;
     }
 
-    /// Contacts [c0, c1) into the sink (Banded: it has a band).
+    /// Contacts [c0, c1) into the sink (Banded: it has a band); the first pair of them
+    /// whose pebbles passed through each other, or no_pair.
     template <bool Banded>
-    static void range(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
-                      const ForceSink& K, EnergyAccounts& E) noexcept {
+    static std::size_t range(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0,
+                             std::size_t c1, const ForceSink& K, EnergyAccounts& E) noexcept {
         if (P.discs) {
             const bool extras = s.timing || s.books;
             if (K.S)
-                extras ? discs<true, true, Banded>(P, C, s, c0, c1, K, E) : discs<true, false, Banded>(P, C, s, c0, c1, K, E);
-            else
-                extras ? discs<false, true, Banded>(P, C, s, c0, c1, K, E) : discs<false, false, Banded>(P, C, s, c0, c1, K, E);
-        } else {
-            pebbles(P, C, s, c0, c1, K, E);
+                return extras ? discs<true, true, Banded>(P, C, s, c0, c1, K, E)
+                              : discs<true, false, Banded>(P, C, s, c0, c1, K, E);
+            return extras ? discs<false, true, Banded>(P, C, s, c0, c1, K, E)
+                          : discs<false, false, Banded>(P, C, s, c0, c1, K, E);
         }
+        return pebbles(P, C, s, c0, c1, K, E);
     }
 
     /// Release correction of a pebble pair found apart at centre distance dist.
@@ -195,7 +230,7 @@ private:
     /// correction and the energy books, when either is on; Banded: the second body of a
     /// pair may lie in the sink's band (a thread's chunk; the first never does).
     template <bool Stiff, bool Extras, bool Banded>
-    [[gnu::noinline]] static void discs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+    [[gnu::noinline]] static std::size_t discs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
                       const ForceSink& sink, EnergyAccounts& E) noexcept {
         // a copy of the sink that never escapes (open() gets `sink`): the flag stores
         // (bytes, which may alias anything) cannot then make the compiler reload its pointers
@@ -215,6 +250,7 @@ private:
         const law_params law = *s.law;
         const real dt = P.last_dt;
         const bool timing = s.timing, books = s.books;
+        std::size_t crossed = no_pair;
         constexpr std::size_t block = 128;
         std::uint8_t hit[block];
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
@@ -255,6 +291,9 @@ private:
                 // which the pass velocities (v + kick) start from: read them once
                 const Vec2 dV = V[bj] - V[bi];
                 const Vec2 du = D.velocities ? dV : Vec2(D.du[bj] - D.du[bi]);
+                // passed through each other: d against the last pass's d - D.scale du
+                if (d.dot(d - D.scale * du) < 0) [[unlikely]]
+                    crossed = std::min(crossed, q);
                 const real wi = W[bi], wj = W[bj];
                 const real dthi = D.velocities ? wi : D.dth[bi], dthj = D.velocities ? wj : D.dth[bj];
                 const Vec2 dv = dV + (K[bj].v() - K[bi].v());
@@ -306,11 +345,12 @@ private:
                 set_shear_force<Law>(c, cf.shear);
             }
         }
+        return crossed;
     }
 
     /// Contacts [c0, c1) between pebbles of any bodies (clumps); stiffness sums when
-    /// out.S is not null.
-    static void pebbles(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
+    /// out.S is not null. Returns the first pair that passed through each other, or no_pair.
+    static std::size_t pebbles(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, std::size_t c0, std::size_t c1,
                         const ForceSink& sink, EnergyAccounts& E) noexcept {
         const ForceSink out = sink;  // by value, as in discs()
         // a clump exists (else the disc pass runs), so the pebble arrays do too
@@ -320,6 +360,7 @@ private:
         std::uint8_t* FL = C.flags.data();
         const law_params law = *s.law;
         const bool timing = s.timing, books = s.books;
+        std::size_t crossed = no_pair;
         for (std::size_t q = c0; q < c1; ++q) {
             Pair& c = PC[q];
             const std::uint8_t flags = FL[q];
@@ -327,14 +368,28 @@ private:
             const Vec2 d = X[c.j] - X[c.i];
             const real reach = R[c.i] + R[c.j];
             const real d2 = d.squaredNorm();
+            const index_t bi = P.pebbles.body[c.i], bj = P.pebbles.body[c.j];
+            // passed through each other: d against the last pass's, from the centres'
+            // displacements with their bodies' turns; also for a pair that touched at the
+            // last pass and is apart now (a clump's pebbles may be smaller than its reach)
+            const auto through = [&] {
+                const Vec2 du = P.point_displacement(bj, X[c.j] - P.bodies.x[bj]) -
+                                P.point_displacement(bi, X[c.i] - P.bodies.x[bi]);
+                return d.dot(d - du) < 0;
+            };
             if (d2 >= reach * reach) {
-                if (flags & touching_bit) open(P, s, c, FL[q], d, d2, sink);
+                if (flags & touching_bit) {
+                    if (crossed == no_pair && through()) [[unlikely]]
+                        crossed = q;
+                    open(P, s, c, FL[q], d, d2, sink);
+                }
                 continue;
             }
+            if (crossed == no_pair && through()) [[unlikely]]
+                crossed = q;
             const real dist = std::sqrt(d2);
             const Vec2 n = dist > 0 ? Vec2(d / dist) : Vec2(Vec2::UnitX());  // coincident: +x, as for discs
             const real overlap = reach - dist;
-            const index_t bi = P.pebbles.body[c.i], bj = P.pebbles.body[c.j];
             Vec2 ai, aj;
             const ContactKinematics k = P.pair_kinematics(c.i, c.j, n, overlap, ai, aj);
             const real shear_old = shear_of<Law>(c.s);
@@ -354,12 +409,14 @@ private:
             FL[q] = touching_bit;
             set_shear_force<Law>(c, cf.shear);
         }
+        return crossed;
     }
 
     std::vector<Vec2> thread_force_;    ///< the band buffers of threads 0 .. n-2 (scratch)
     std::vector<real> thread_torque_;
     std::vector<BodyStiffness> thread_stiff_;  ///< their stiffness sums, on a stiffness-refreshing pass
     std::vector<EnergyAccounts> thread_energy_;
+    std::vector<std::size_t> thread_crossed_;  ///< each chunk's first crossed pair (scratch)
 };
 
 }  // namespace dfcouple::dem
