@@ -43,11 +43,13 @@
 // spends its time (CouplerPhaseTimes); off (a null pointer, the default) it costs one
 // test of that pointer per phase.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -77,6 +79,21 @@ struct ExchangeRecord {
     Vec2 continuum_impulse = Vec2::Zero();        ///< sum over nodes of coupling force x dt (N s)
     CoupledStableStep stable;                     ///< the estimate at this step
 };
+
+/// An exchange record's bytes for a state file with its padding zeroed (after the ints,
+/// a Vec2 or a real is 8- or 16-byte aligned): written as they are, two saves of one
+/// state could differ. Every member is listed.
+[[nodiscard]] inline std::array<unsigned char, sizeof(ExchangeRecord)> state_bytes(const ExchangeRecord& e) {
+    std::array<unsigned char, sizeof(ExchangeRecord)> b{};
+    const auto put = [&](const auto& m) {
+        const auto at = reinterpret_cast<const unsigned char*>(&m) - reinterpret_cast<const unsigned char*>(&e);
+        std::memcpy(b.data() + at, &m, sizeof m);
+    };
+    put(e.dt); put(e.substep_dt); put(e.substeps); put(e.substep_impulse); put(e.continuum_impulse);
+    put(e.stable.continuum); put(e.stable.discrete); put(e.stable.interface_omega2); put(e.stable.substeps);
+    put(e.stable.window);
+    return b;
+}
 
 /// Seconds step() spent in each phase since the account was attached (or zeroed), on
 /// std::chrono::steady_clock. The interface work is kinematics + loads + coupling.
@@ -224,7 +241,7 @@ public:
         w.value(static_cast<std::uint64_t>(steps_));
         w.value(opt_.substeps);
         w.value(static_cast<std::uint8_t>(opt_.check_stable_step));
-        w.value(last_);
+        w.value(state_bytes(last_));  // the padding zeroed: one state, one file
         w.end_section();
         d_.save(w);
         c_.save(w);

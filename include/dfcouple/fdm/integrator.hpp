@@ -26,6 +26,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 #include <utility>
 #include <vector>
@@ -80,6 +82,9 @@ struct StepBuffers {
         stress.resize(4 * nz);
         state.resize(4 * nz);
         cf.resize(8 * nz);
+        // a law without state (fdm::Elastic) has a one-byte state no step writes: zeroed
+        // here (4 bytes a zone), the state file does not hold what the heap held
+        if constexpr (std::is_empty_v<State>) std::memset(static_cast<void*>(state.data()), 0, state.size() * sizeof(State));
     }
     /// The step's results become the domain's (and the old arrays the next step's).
     void swap_in(NodeField& v_, NodeField& u_, std::vector<real>& gx_, std::vector<real>& gy_,
@@ -171,11 +176,17 @@ StepOutcome explicit_step(const MaterialOfZone& materials, const Damping& dampin
         for (std::size_t z = zr.begin; z < zr.end; ++z) {
             SymTensor* const s = SO + 4 * z;
             State* const st = STO + 4 * z;
-            if (s != S + 4 * z)  // atomic steps: the kernel updates its copy, the old ones stay
-                for (std::size_t t = 0; t < 4; ++t) {
-                    s[t] = S[4 * z + t];
-                    st[t] = ST[4 * z + t];
-                }
+            if (s != S + 4 * z) {  // atomic steps: the kernel updates its copy, the old ones stay
+                for (std::size_t t = 0; t < 4; ++t) s[t] = S[4 * z + t];
+                // the states as bytes, padding included (an assignment copies the members
+                // only): the state file after an atomic step is then the in-place one's
+                if constexpr (std::is_empty_v<State>)
+                    (void)st;  // nothing to copy (size() zeroed the bytes)
+                else if constexpr (std::is_trivially_copyable_v<State>)
+                    std::memcpy(static_cast<void*>(st), ST + 4 * z, 4 * sizeof(State));
+                else
+                    for (std::size_t t = 0; t < 4; ++t) st[t] = ST[4 * z + t];
+            }
             if (!Kernel::template zone<Large>(mat(z), zones[z], X, Y, VX, VY, s, st, CF + 8 * z, dt))
                 bad_zone = std::min(bad_zone, z);
         }
