@@ -229,3 +229,19 @@ TEST_CASE("the domains' own stable-step checks refuse a coupled step before eith
     CHECK_THROWS_AS(c.fdm.step(1.5 * c.fdm.critical_dt()), input_error);
     CHECK(first_difference(c.bytes("checks_after2.state"), before) == std::string::npos);
 }
+
+TEST_CASE("with the undo turned off a refused coupled step leaves its partial window", "[couple][reliability]") {
+    Cell c;
+    c.cpl->set_undo_refused_steps(false);
+    REQUIRE(!c.cpl->undo_refused_steps());
+    REQUIRE(Cell::Cpl::atomic);  // the types could: the choice is the caller's
+    const double dt = c.dt();
+    c.run(200, dt);
+    c.dem.set_velocity(4, Vec2(0, 3 * Cell::r / (dt / 4)));
+    const std::string before = c.bytes("off_before.state");
+    CHECK_THROWS_AS(c.cpl->step(dt), instability_error);
+    // the window's kinematics and first force pass stay; the coupler's clock does not move
+    CHECK(first_difference(c.bytes("off_after.state"), before) != std::string::npos);
+    CHECK(c.cpl->step_count() == 200);
+    CHECK(!c.fdm.atomic_steps());  // left as the caller set it
+}

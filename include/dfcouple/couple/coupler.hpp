@@ -31,8 +31,9 @@
 // input_error from either domain, the interface or the observer) swaps them back and is
 // rethrown: both domains, the interface and the coupler's time, step count and last
 // exchange are as before, and a smaller dt goes on as a fresh run would. Types that
-// cannot be copied are stepped without that undo (Coupler::atomic is then false).
-// docs/coupling.md ("A refused step") gives the cost.
+// cannot be copied are stepped without that undo (Coupler::atomic is then false), and
+// set_undo_refused_steps(false) turns it off for a run that would stop at a fault
+// anyway. docs/coupling.md ("A refused step changes nothing") gives the cost.
 //
 // save(path) / restore(path), offered when both domains offer save(StateWriter&) and
 // restore(StateReader&): one state file (core/state.hpp) with the section "Coupler"
@@ -99,6 +100,7 @@ struct ExchangeRecord {
 /// std::chrono::steady_clock. The interface work is kinematics + loads + coupling.
 struct CouplerPhaseTimes {
     double stable_step = 0;  ///< the coupled stable-step estimate (stable_step())
+    double keep = 0;         ///< keeping what a refused step is undone from (see set_undo_refused_steps)
     double kinematics = 0;   ///< continuum -> discrete: apply_kinematics
     double discrete = 0;     ///< the discrete force passes and integrations (and the exchange observer)
     double loads = 0;        ///< discrete -> continuum: accumulate_loads
@@ -106,7 +108,7 @@ struct CouplerPhaseTimes {
     double continuum = 0;    ///< the continuum step
     std::size_t steps = 0;   ///< steps timed
     [[nodiscard]] double interface() const noexcept { return kinematics + loads + coupling; }
-    [[nodiscard]] double total() const noexcept { return stable_step + interface() + discrete + continuum; }
+    [[nodiscard]] double total() const noexcept { return stable_step + keep + interface() + discrete + continuum; }
 };
 
 template <DiscreteDomain D, ContinuumDomain C, Interface<D, C> I>
@@ -187,18 +189,30 @@ public:
         rec.substep_dt = h;
         rec.substeps = n;
 
-        keep();
-        try {
+        if (!undo_) {
             window(rec, dt, h, lap);
-        } catch (...) {
-            roll_back();
-            throw;
+        } else {
+            keep();
+            lap(&CouplerPhaseTimes::keep);
+            try {
+                window(rec, dt, h, lap);
+            } catch (...) {
+                roll_back();
+                throw;
+            }
         }
         if (times_) ++times_->steps;
         time_ += dt;
         ++steps_;
         last_ = rec;
     }
+
+    /// true (default): a refused step is undone (above); false: the window runs without
+    /// the copies (about 15 % less a step on the coupled block, docs/coupling.md), and a
+    /// fault in it leaves the domains where it found them: restore() a saved state.
+    /// A mode of this object, not of the state file (restore() keeps it).
+    void set_undo_refused_steps(bool on) noexcept { undo_ = on && atomic; }
+    [[nodiscard]] bool undo_refused_steps() const noexcept { return undo_; }
 
     /// How a refused step is undone for these domain types (see the header comment).
     /// discrete: the discrete domain is copied before the window (it must be copyable);
@@ -452,6 +466,7 @@ private:
     std::optional<C> saved_c_;
     std::optional<I> saved_i_;
     std::vector<Vec2> saved_force_;
+    bool undo_ = atomic;  ///< set_undo_refused_steps
     real time_ = 0;
     std::size_t steps_ = 0;
     ExchangeRecord last_;

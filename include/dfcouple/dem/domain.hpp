@@ -271,8 +271,9 @@ public:
     /// next step), and a body that fails the update leaves every body where it was. So
     /// a refused step leaves positions, velocities, contacts with their history, wall
     /// loads, time and counters exactly as they were (except that refusal after the pass
-    /// on a fresh domain, which leaves the pass's forces; tunnelling, found by the pass,
-    /// belongs to the step before, which has already moved the pebble through the wall).
+    /// on a fresh domain, which leaves the pass's forces; tunnelling and two pebbles
+    /// through each other, found by the pass, belong to the step before, which has
+    /// already moved them through; the failing step's pair pass stays done).
     /// docs/reliability.md lists the cases.
     void step(real dt) {
         check_dt(dt);
