@@ -208,7 +208,7 @@ public:
     }
 
     /// true (default): a refused step is undone (above); false: the window runs without
-    /// the copies (about 15 % less a step on the coupled block, docs/coupling.md), and a
+    /// the copies (a coupled step 13 % shorter on the coupled block, docs/coupling.md), and a
     /// fault in it leaves the domains where it found them: restore() a saved state.
     /// A mode of this object, not of the state file (restore() keeps it).
     void set_undo_refused_steps(bool on) noexcept { undo_ = on && atomic; }
