@@ -240,7 +240,11 @@ public:
         }
         const PassSetup<Law> s{&law_, wall_laws_.data(), opt_.gravity, stiff_pass_ ? stiff_.data() : nullptr,
                                opt_.correct_contact_timing && p_.last_dt > 0, opt_.energy_accounts};
-        pair_pass_.pairs(p_, c_, s, energy_);
+        // two pebbles through each other: stop before the walls and the bookkeeping, as the
+        // wall pass's tunnelling does (no body moved, nothing counted, the motion since
+        // the last pass kept, so a second try finds them again)
+        if (const std::size_t q = pair_pass_.pairs(p_, c_, s, energy_); q != ForcePass<Law>::no_pair) [[unlikely]]
+            ForcePass<Law>::throw_crossed(p_, c_, q, steps_, time_);
         if (!bonds_.empty())
             bonds_.pass(p_, c_, law_, ForceSink{p_.bodies.force.data(), p_.bodies.torque.data(), s.stiff},
                         opt_.energy_accounts, energy_);
@@ -269,8 +273,9 @@ public:
     /// next step), and a body that fails the update leaves every body where it was. So
     /// a refused step leaves positions, velocities, contacts with their history, wall
     /// loads, time and counters exactly as they were (except that refusal after the pass
-    /// on a fresh domain, which leaves the pass's forces; tunnelling, found by the pass,
-    /// belongs to the step before, which has already moved the pebble through the wall).
+    /// on a fresh domain, which leaves the pass's forces; tunnelling and two pebbles
+    /// through each other, found by the pass, belong to the step before, which has
+    /// already moved them through; the failing step's pair pass stays done).
     /// docs/reliability.md lists the cases.
     void step(real dt) {
         check_dt(dt);
