@@ -314,6 +314,7 @@ public:
             if (++dem_settle_steps_ % 50 == 0 && d.unbalanced_force_ratio() <= ratio) break;
         }
         // 2. coupled: the clay takes the column's lateral push, both settle together
+        keep_no_undo();
         const EquilibriumResult r = scene_.run_to_equilibrium({.ratio = ratio, .max_steps = max_steps, .check_every = 50});
         require_bonds_intact();
         platen_y_ = column_top();
@@ -410,6 +411,7 @@ public:
                                        "(corrupt file)",
                                        path.string(), y, y0, dt));
         scene_.coupler().restore(r, true);
+        keep_no_undo();
         platen_y_ = y;
         platen_y0_ = y0;
         dt_ = dt;
@@ -529,6 +531,11 @@ private:
     StoneColumnSpec spec_;
     SceneType scene_;
     dem::Packing packing_;
+    // The cell stops at the first refused step (nothing retries at a smaller dt), so the
+    // coupler need not keep a copy of the DEM to undo one: that copy costs about 15 % of
+    // a coupled step. The results are the same either way, bit for bit.
+    void keep_no_undo() { scene_.coupler().set_undo_refused_steps(false); }
+
     std::size_t axis_ = 0, base_ = 0, platen_ = 0, install_steps_ = 0, dem_settle_steps_ = 0;
     real platen_y_ = 0, platen_y0_ = 0, dt_ = 0, installed_porosity_ = 0;
 };
