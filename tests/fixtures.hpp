@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -177,6 +179,16 @@ void shear_step(D& d, double vt, double dt) {
     d.set_spin(0, 0);
     d.set_spin(1, 0);
     d.step(dt);
+}
+
+// A file's bytes, whole (state-file tests compare and mutate them).
+inline std::string read_bytes(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+inline void write_bytes(const std::filesystem::path& p, const std::string& s) {
+    std::ofstream out(p, std::ios::binary | std::ios::trunc);
+    out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
 
 }  // namespace dfcouple::test

@@ -30,17 +30,10 @@
 using namespace dfcouple;
 using dfcouple::test::message_of;
 using dfcouple::test::out_dir;
+using dfcouple::test::read_bytes;
+using dfcouple::test::write_bytes;
 
 namespace {
-
-std::string read_bytes(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-void write_bytes(const std::filesystem::path& p, const std::string& s) {
-    std::ofstream out(p, std::ios::binary | std::ios::trunc);
-    out.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
 
 // Discs dropped on the top surface of an elastic block (4 x 2 zones, 1 m x 0.5 m,
 // bottom fixed): each top edge of the grid is an interface element paired with one

@@ -41,17 +41,10 @@
 
 using namespace dfcouple;
 using dfcouple::test::out_dir;
+using dfcouple::test::read_bytes;
+using dfcouple::test::write_bytes;
 
 namespace {
-
-std::string read_bytes(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-void write_bytes(const std::filesystem::path& p, const std::string& s) {
-    std::ofstream out(p, std::ios::binary | std::ios::trunc);
-    out.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
 
 // Discs (two of them bonded), a two-pebble clump and a rough wall law on the top of a
 // 4 x 2 zone Mohr-Coulomb block (weak top row, gravity, a side load), coupled through
