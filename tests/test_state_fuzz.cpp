@@ -227,7 +227,8 @@ std::string mutate(const Target& t, std::mt19937_64& rng, std::string& kind) {
 }
 
 Counts fuzz(std::size_t n, std::uint64_t seed) {
-    const auto dir = out_dir("state_fuzz");
+    // a folder of its own per count: ctest runs the 1 000 and the 10 000 variants at once
+    const auto dir = out_dir(fmt::format("state_fuzz_{}", n));
     Scene scene;
     const double dt = scene.dt();
     for (int k = 0; k < 300; ++k) scene.cpl->step(dt);
