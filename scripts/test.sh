@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
-# The test command. Three stages, each in its own build tree under build/:
-#   1. gcc    (build/test-gcc):   RelWithDebInfo, -Werror, the full ctest suite
-#   2. clang  (build/test-clang): clang++-14, -Werror, tests, examples, benches,
+# The test command. Two stages, each in its own build tree under build/:
+#   1. gcc    (build/test-gcc):   g++ RelWithDebInfo -O2, -Werror, tests,
+#                                 examples, benches, the full ctest suite
+#                                 (slow, package and static checks included)
+#   2. clang  (build/test-clang): clang++-14 Debug -O1 with ASan + UBSan,
+#                                 -Werror, tests, examples, benches,
 #                                 ctest -LE "slow|package|static" (the
 #                                 standalone-header, compile-failure and test
-#                                 registration checks run once, in stage 1, to
-#                                 keep CI short)
-#   3. asan   (build/test-asan):  g++ Debug -O1, ASan + UBSan,
-#                                 ctest -LE "slow|static" (compile-only checks
-#                                 gain nothing from sanitizers). Warnings are
-#                                 shown but not fatal here: GCC's manual warns
-#                                 of false positives under sanitizers and
-#                                 advises against -Werror with them; stages 1
-#                                 and 2 enforce -Werror.
+#                                 registration checks run once, in stage 1).
+# The sanitizers run under clang: clang compiles these template-heavy
+# translation units with ASan in under half of g++'s time (22 s against 48 s
+# for tests/test_reliability_io.cpp at -O1), and its warnings come from the
+# front end, so -Werror holds with sanitizers on (GCC's manual warns of false
+# positives under sanitizers, which is why a g++ sanitizer stage could not
+# enforce it). One clang stage thus checks clang's warnings, runs the tests
+# under a second compiler and runs them sanitized; it replaced a clang stage and
+# a g++ ASan stage that together took 1 150 s of a 1 700 s run.
 # All stages compile with -g1 (line tables for backtraces and sanitizer reports,
 # no variable info): full -g costs about a third more compile time on these
 # template-heavy translation units, and compile time is most of a CI run.
@@ -32,7 +35,7 @@ mkdir -p "$LOGS"
 
 start_all=$SECONDS
 declare -A result summary elapsed
-stages=(gcc clang asan)
+stages=(gcc clang)
 
 banner() {
   echo
@@ -78,34 +81,20 @@ stage_clang() {
   local dir="$ROOT/build/test-clang"
   cmake -S "$ROOT" -B "$dir" \
     -DCMAKE_CXX_COMPILER=clang++-14 \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
-    -DDFCOUPLE_WERROR=ON \
-    -DDFCOUPLE_SANITIZE=OFF \
-    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
-  cmake --build "$dir" -j"$JOBS" || return 1
-  run_ctest clang "$dir" -LE "slow|package|static" || return 1
-}
-
-stage_asan() {
-  local dir="$ROOT/build/test-asan"
-  cmake -S "$ROOT" -B "$dir" \
-    -DCMAKE_CXX_COMPILER=g++ \
     -DCMAKE_BUILD_TYPE=Debug \
-    "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" \
-    -DDFCOUPLE_WERROR=OFF \
+    "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
+    -DDFCOUPLE_WERROR=ON \
     -DDFCOUPLE_SANITIZE=ON \
-    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=OFF -DDFCOUPLE_BUILD_BENCH=OFF || return 1
+    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
   cmake --build "$dir" -j"$JOBS" || return 1
   local -x ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
   local -x UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-  run_ctest asan "$dir" -LE "slow|static" || return 1
+  run_ctest clang "$dir" -LE "slow|package|static" || return 1
 }
 
 declare -A titles=(
-  [gcc]="stage 1/3: g++ RelWithDebInfo -Werror, full ctest (build/test-gcc)"
-  [clang]="stage 2/3: clang++-14 -Werror, ctest -LE \"slow|package|static\" (build/test-clang)"
-  [asan]="stage 3/3: g++ Debug -O1 ASan+UBSan (no -Werror), ctest -LE \"slow|static\" (build/test-asan)"
+  [gcc]="stage 1/2: g++ RelWithDebInfo -Werror, full ctest (build/test-gcc)"
+  [clang]="stage 2/2: clang++-14 Debug -O1 ASan+UBSan -Werror, ctest -LE \"slow|package|static\" (build/test-clang)"
 )
 
 failed=0

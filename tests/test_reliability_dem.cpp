@@ -408,3 +408,29 @@ TEST_CASE("settling piles of discs and of clumps never trip the through-each-oth
     CHECK(c.contact_count() >= 30);
     CHECK(c.kinetic_energy() < 1e-3 * rho * 12 * R * 30 * R * 9.81 * R);  // at rest against its weight's scale
 }
+
+TEST_CASE("a pebble far off does not break the neighbour search; a span beyond a double is named",
+          "[dem][reliability]") {
+    // Two discs touching with overlap 0.02 R, and a third 1e242 m away: the cell grid
+    // counts its cells in doubles before it casts (a restored state or a run-away body
+    // can hold such a position), so the pair's force is the one without the far disc.
+    const LinearContact::params law{1e6, 5e5, 0.5, 0};
+    const auto pair_force = [&](bool far) {
+        Domain<> d(law);
+        d.add_disc(Vec2(0, 0), R, rho);
+        d.add_disc(Vec2(1.98 * R, 0), R, rho);
+        if (far) d.add_disc(Vec2(1e242, -3e241), R, rho);
+        d.compute_forces();
+        return d.force(1);
+    };
+    const Vec2 alone = pair_force(false), with_far = pair_force(true);
+    CHECK(alone.x() == Approx(law.kn * 0.02 * R).epsilon(1e-12));
+    CHECK(with_far == alone);
+
+    Domain<> d(law);
+    d.add_disc(Vec2(-1e308, 0), R, rho);
+    d.add_disc(Vec2(1e308, 0), R, rho);
+    const std::string msg = message_of<instability_error>([&] { d.compute_forces(); });
+    CHECK_THAT(msg, Catch::Contains("neighbour search: the pebbles span (inf, 0) m") &&
+                        Catch::Contains("beyond the range of a double"));
+}

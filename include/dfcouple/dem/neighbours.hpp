@@ -59,14 +59,19 @@ public:
             hi = hi.cwiseMax(x[i]);
             rmax = std::max(rmax, r[i]);
         }
+        const Vec2 span = hi - lo;
+        if (!span.allFinite())
+            throw instability_error(fmt::format("dfcouple: dem neighbour search: the pebbles span ({}, {}) m, from ({}, {}) "
+                                                "to ({}, {}), beyond the range of a double: a body has run away",
+                                                span.x(), span.y(), lo.x(), lo.y(), hi.x(), hi.y()));
         h_ = 2 * rmax + skin;
-        // keep the cell count near the pebble count when the cloud is sparse
-        for (;;) {
-            nx_ = static_cast<std::size_t>((hi.x() - lo.x()) / h_) + 1;
-            ny_ = static_cast<std::size_t>((hi.y() - lo.y()) / h_) + 1;
-            if (static_cast<double>(nx_) * static_cast<double>(ny_) <= 4.0 * static_cast<double>(n) + 64) break;
-            h_ *= 2;
-        }
+        // keep the cell count near the pebble count when the cloud is sparse; counted in
+        // doubles, since a pebble far off (a run-away body, a restored state) can make the
+        // span more cells than an index holds, and only then cast
+        const double cap = 4.0 * static_cast<double>(n) + 64;
+        while ((std::floor(span.x() / h_) + 1) * (std::floor(span.y() / h_) + 1) > cap) h_ *= 2;
+        nx_ = static_cast<std::size_t>(span.x() / h_) + 1;
+        ny_ = static_cast<std::size_t>(span.y() / h_) + 1;
         lo_ = lo;
         const std::size_t nc = nx_ * ny_;
         start_.assign(nc + 1, 0);
