@@ -320,3 +320,37 @@ TEST_CASE("an interface wall off its edge is refused before either domain moves,
     dem.set_wall(off, {soil.node_position(top(2)) + Vec2(0, 0.0005), a, Vec2::Zero(), Vec2::Zero()});
     CHECK_NOTHROW(Coupler<Dem, Soil, EdgeWallInterface<>>(dem, soil, iface));
 }
+
+TEST_CASE("an interface element on an inner edge or on two nodes no zone joins is refused, naming the element",
+          "[scene][builder]") {
+    Soil soil = soil_with();
+    // 4 x 3 zones: nodes grid_node(nx, i, j); the row j = ny - 1 is inside the mesh
+    const std::size_t a = fdm::grid_node(nx, 1, ny - 1), b = fdm::grid_node(nx, 2, ny - 1);
+    CHECK(soil.edge_zone_count(top(1), top(2)) == 1);
+    CHECK(soil.edge_zone_count(top(2), top(1)) == 1);
+    CHECK(soil.edge_zone_count(a, b) == 2);
+    CHECK(soil.edge_zone_count(top(0), top(2)) == 0);
+    REQUIRE_THROWS_WITH((void)soil.edge_zone_count(top(0), soil.node_count()),
+                        Catch::Contains("edge_zone_count node b"));
+    const auto refused = [&](std::size_t n0, std::size_t n1, const std::string& why) {
+        Dem dem = dem_domain();
+        EdgeWallInterface<> iface;
+        iface.add(top(1), top(0), dem.add_wall(soil.node_position(top(1)), soil.node_position(top(0))));
+        iface.add(n0, n1, dem.add_wall(soil.node_position(n0), soil.node_position(n1)));
+        try {
+            Coupler<Dem, Soil, EdgeWallInterface<>> c(dem, soil, iface);
+            FAIL("an interface element on (" << n0 << ", " << n1 << ") was accepted");
+        } catch (const input_error& e) {
+            const std::string m = e.what();
+            CHECK_THAT(m, Catch::Contains(fmt::format("interface element 1 edge = ({}, {})", n0, n1)) &&
+                              Catch::Contains(why));
+        }
+    };
+    refused(a, b, "is not a boundary edge (an edge of 2 zones)");
+    refused(top(2), top(0), "is not an edge of any zone");
+    // the same wall on the boundary edge next to it is accepted
+    Dem dem = dem_domain();
+    EdgeWallInterface<> iface;
+    iface.add(top(2), top(1), dem.add_wall(soil.node_position(top(2)), soil.node_position(top(1))));
+    CHECK_NOTHROW(Coupler<Dem, Soil, EdgeWallInterface<>>(dem, soil, iface));
+}

@@ -227,6 +227,14 @@ concept ContinuumDomain =
     requirement::continuum_reports_critical_dt<C>;
 
 namespace requirement {
+/// Optional, not part of ContinuumDomain: how many zones share the edge a-b (1 for a
+/// boundary edge). A continuum that tells it gets its interface elements checked for
+/// lying on its boundary (EdgeWallInterface::validate); one that does not is trusted.
+template <class C>
+concept continuum_reports_edge_zones = requires(const C& c, std::size_t a, std::size_t b) {
+    { c.edge_zone_count(a, b) } -> std::convertible_to<int>;
+};
+
 /// The interface declares its two maps: kinematics_map (continuum -> discrete) must be
 /// consistent and load_map (discrete -> continuum) conservative.
 template <class I>

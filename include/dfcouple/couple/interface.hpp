@@ -9,6 +9,7 @@
 #include <array>
 #include <concepts>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "dfcouple/core/concepts.hpp"
@@ -60,7 +61,9 @@ public:
     [[nodiscard]] const SplitStats& stats() const noexcept { return stats_; }
     void reset_stats() noexcept { stats_.fill(0); }
 
-    /// Check every index against the domains and every edge for a non-zero length.
+    /// Check every index against the domains, every edge for a non-zero length and, where
+    /// the domains tell, every edge for a boundary edge of the continuum
+    /// (requirement::continuum_reports_edge_zones) and every wall for lying on its edge.
     template <DiscreteDomain D, ContinuumDomain C>
     void validate(const D& d, const C& c) const {
         const std::size_t nw = discrete_traits<D>::wall_count(d);
@@ -74,6 +77,18 @@ public:
                             continuum_traits<C>::node_position(c, el.node_a))
                                .norm();
             if (!(L > 0)) fail_input(fmt::format("interface element {} edge length", e), L, "must be > 0");
+            // a continuum that knows its zones tells a boundary edge: the walls of an inner
+            // edge or of two nodes no zone joins would load nodes the particles cannot touch
+            if constexpr (requirement::continuum_reports_edge_zones<C>) {
+                const int zones = c.edge_zone_count(el.node_a, el.node_b);
+                if (zones != 1)
+                    fail_input(fmt::format("interface element {} edge", e), fmt::format("({}, {})", el.node_a, el.node_b),
+                               zones == 0 ? std::string("is not an edge of any zone of the continuum: pair a wall with "
+                                                        "the two nodes of a boundary edge")
+                                          : fmt::format("is not a boundary edge (an edge of {} zones): particles cannot "
+                                                        "touch it; pair a wall with an edge of exactly one zone",
+                                                        zones));
+            }
             // a wall the discrete side can report must lie on its edge: the first step would
             // otherwise snap it there silently, moving the particles' contacts with it
             if constexpr (requires { { d.wall(el.wall) } -> std::convertible_to<const WallKinematics&>; }) {

@@ -72,6 +72,13 @@ public:
     }
     [[nodiscard]] bool is_fixed(std::size_t i, int component) const { return ((fixed[i] >> component) & 1U) != 0; }
 
+    /// How many zones have a-b (either order) as an edge: 1 for a boundary edge, 2 for an
+    /// inner one, 0 when a and b are not the two ends of a zone edge.
+    [[nodiscard]] int edge_zone_count(std::size_t a, std::size_t b) const {
+        const auto it = edges_.find(std::minmax(a, b));
+        return it == edges_.end() ? 0 : it->second.count;
+    }
+
     /// Adds a uniform normal pressure p (> 0 pushes into the body) on a group of boundary
     /// edges.
     void add_pressure(const Mesh& mesh, const std::vector<Vec2>& x0, std::string_view edge_group, real p) {

@@ -191,6 +191,14 @@ public:
         checks::finite_vector("fdm::Domain::add_node_force node", i, "force", f);
         bc_.add_node_force(i, f);
     }
+    /// How many zones have the edge a-b (either order): 1 for a boundary edge, 2 for an
+    /// inner edge, 0 when a and b are not the ends of a zone edge. The interface checks its
+    /// elements with it (couple/interface.hpp): particles can touch a boundary edge only.
+    [[nodiscard]] int edge_zone_count(std::size_t a, std::size_t b) const {
+        require_index("fdm::Domain::edge_zone_count node a", a, node_count());
+        require_index("fdm::Domain::edge_zone_count node b", b, node_count());
+        return bc_.edge_zone_count(a, b);
+    }
     /// Removes all edge and node loads (not gravity, not coupling forces).
     void clear_loads() { bc_.fext.assign(node_count()); }
 
