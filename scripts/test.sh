@@ -4,7 +4,7 @@
 #                                 examples, benches, the full ctest suite
 #                                 (slow, package and static checks included)
 #   2. clang  (build/test-clang): clang++-14 Debug -O1 with ASan + UBSan,
-#                                 -Werror, tests, examples, benches,
+#                                 -Werror, tests, examples,
 #                                 ctest -LE "slow|package|static" (the
 #                                 standalone-header, compile-failure and test
 #                                 registration checks run once, in stage 1).
@@ -16,6 +16,9 @@
 # enforce it). One clang stage thus checks clang's warnings, runs the tests
 # under a second compiler and runs them sanitized; it replaced a clang stage and
 # a g++ ASan stage that together took 1 150 s of a 1 700 s run.
+# The benches are not run by ctest: stage 2 checks them with clang's front end
+# alone (-fsyntax-only -Werror: clang's warnings are all front-end warnings), a
+# quarter of the time of compiling them with the sanitizers and -O3 for nothing.
 # All stages compile with -g1 (line tables for backtraces and sanitizer reports,
 # no variable info): full -g costs about a third more compile time on these
 # template-heavy translation units, and compile time is most of a CI run.
@@ -77,6 +80,21 @@ stage_gcc() {
   run_ctest gcc "$dir" || return 1
 }
 
+# check_benches_clang: every bench/*.cpp through clang++-14 -fsyntax-only with the
+# project's warnings as errors, JOBS at a time; names the failing ones.
+check_benches_clang() {
+  local flags=(-std=c++20 -fsyntax-only -Wall -Wextra -Wpedantic -Werror -fopenmp=libomp
+    -I "$ROOT/include" -isystem /usr/include/eigen3)
+  local failed_benches
+  failed_benches=$(printf '%s\0' "$ROOT"/bench/*.cpp |
+    xargs -0 -P "$JOBS" -I{} sh -c 'clang++-14 "$@" "{}" >&2 || echo "{}"' _ "${flags[@]}")
+  if [[ -n "$failed_benches" ]]; then
+    echo "test.sh: clang++-14 -fsyntax-only -Werror failed on: $failed_benches" >&2
+    return 1
+  fi
+  echo "test.sh: clang++-14 -fsyntax-only -Werror: every bench/*.cpp is clean"
+}
+
 stage_clang() {
   local dir="$ROOT/build/test-clang"
   cmake -S "$ROOT" -B "$dir" \
@@ -85,8 +103,9 @@ stage_clang() {
     "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
     -DDFCOUPLE_WERROR=ON \
     -DDFCOUPLE_SANITIZE=ON \
-    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=ON || return 1
+    -DDFCOUPLE_BUILD_TESTS=ON -DDFCOUPLE_BUILD_EXAMPLES=ON -DDFCOUPLE_BUILD_BENCH=OFF || return 1
   cmake --build "$dir" -j"$JOBS" || return 1
+  check_benches_clang || return 1
   local -x ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
   local -x UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   run_ctest clang "$dir" -LE "slow|package|static" || return 1
@@ -94,7 +113,7 @@ stage_clang() {
 
 declare -A titles=(
   [gcc]="stage 1/2: g++ RelWithDebInfo -Werror, full ctest (build/test-gcc)"
-  [clang]="stage 2/2: clang++-14 Debug -O1 ASan+UBSan -Werror, ctest -LE \"slow|package|static\" (build/test-clang)"
+  [clang]="stage 2/2: clang++-14 Debug -O1 ASan+UBSan -Werror, benches -fsyntax-only, ctest -LE \"slow|package|static\" (build/test-clang)"
 )
 
 failed=0
