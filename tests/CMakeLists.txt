@@ -61,6 +61,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/dem_packing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_footing.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fdm_runtime.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scene.cmake OPTIONAL)
+# Mass scaling along a plastic load path (tests/test_fdm_ramp.cpp, tag [fdm][ramp]).
+dfcouple_add_catch(NAME fdm.ramp FILTER "[fdm][ramp]" LABELS fdm)
 
 # ---- every test case runs under some entry above (call after the last dfcouple_add_catch)
 dfcouple_add_registration_check()

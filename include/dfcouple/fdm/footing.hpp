@@ -19,12 +19,23 @@
 //   axisymmetric:  total load = 2 pi x (load per radian) (N), pressure = load / (pi a^2),
 // with `width` the footing's extent in the model measured from its axis (the half
 // width B/2 when the model uses the symmetry plane, the radius a in axisymmetry).
+//
+// The published Tresca footing problem (../shared/reference/continuum.md) is here too,
+// for the tests and benches that verify against it: fdm::TrescaFootingSoil (G, K, c_u,
+// rho), tresca_footing_soil<Soil>(mesh, soil) (the domain with the bottom fixed and the
+// sides on rollers) and the closed-form collapse pressures (prandtl_factor, ...).
+//
+// fdm::pressure_cycle loads a flexible footing (a pressure on an edge group) along a
+// path: up to a pressure over a ramp of N steps, hold to equilibrium, down to zero
+// over N steps, hold; it reports the settlement under load and the residual one (a
+// plastic soil's end state depends on that path, docs/fdm-runtime.md).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -33,8 +44,41 @@
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
 #include "dfcouple/fdm/boundary.hpp"
+#include "dfcouple/fdm/mesh.hpp"
 
 namespace dfcouple::fdm {
+
+/// The closed-form collapse pressures over c_u on weightless Tresca soil: a strip,
+/// smooth or rough (Prandtl, 2 + pi), a circle, smooth (Shield 1955) and rough
+/// (Eason & Shield 1960).
+inline constexpr real prandtl_factor = 2 + std::numbers::pi;
+inline constexpr real shield_smooth_factor = 5.69;
+inline constexpr real eason_shield_rough_factor = 6.05;
+
+/// The soil of the published footing problem: weightless Tresca clay (phi = psi = 0).
+/// The density only sets the physical time scale (in steps a run is the same).
+struct TrescaFootingSoil {
+    real G = 0.1e9;   ///< shear modulus (Pa)
+    real K = 0.2e9;   ///< bulk modulus (Pa)
+    real c = 0.1e6;   ///< undrained strength c_u (Pa)
+    real rho = 2000;  ///< kg/m^3
+    [[nodiscard]] real nu() const noexcept { return (3 * K - 2 * G) / (2 * (3 * K + G)); }
+    [[nodiscard]] real E() const noexcept { return 2 * G * (1 + nu()); }
+};
+
+/// The footing domain of a Mohr-Coulomb fdm::Domain type `Soil` on `mesh` (a
+/// footing_grid: node groups "bottom", "left", "right"): the Tresca soil of `s`, the
+/// bottom fixed, the sides (symmetry plane or axis, far side) on vertical rollers.
+template <class Soil>
+[[nodiscard]] Soil tresca_footing_soil(Mesh mesh, const TrescaFootingSoil& s = {},
+                                       typename Soil::damping_type damping = {}) {
+    Soil soil(std::move(mesh), {.E = s.E(), .nu = s.nu(), .cohesion = s.c, .friction = 0, .dilation = 0}, s.rho,
+              damping);
+    soil.fix("bottom", Fix::xy);
+    soil.fix("left", Fix::x);
+    soil.fix("right", Fix::x);
+    return soil;
+}
 
 /// The footing-soil contact: smooth (no shear transmitted: horizontal motion free)
 /// or rough (no slip: horizontal velocity held at zero).
@@ -243,6 +287,82 @@ LoadSettlement load_settlement(RigidFooting<Domain>& footing, const LoadSettleme
     footing.set_velocity(0);
     r.limit_load = r.curve.back().load;
     r.limit_pressure = r.curve.back().pressure;
+    return r;
+}
+
+/// Options of pressure_cycle.
+struct PressureCycleOptions {
+    real pressure = 0;              ///< Pa, > 0: the peak pressure (compression positive)
+    std::size_t ramp_steps = 1000;  ///< steps of the linear rise (and of the fall), >= 1
+    real dt = 0;                    ///< s; 0: safety * critical_dt()
+    real safety = 0.9;              ///< of critical_dt when dt = 0, in (0, 1]
+    real hold_ratio = 1e-5;         ///< each hold ends at this unbalanced-force ratio, > 0
+    std::size_t hold_max_steps = 200'000;  ///< or after these steps, >= 1
+};
+
+/// What pressure_cycle did: settlements (m, positive downwards, mean over the nodes).
+struct PressureCycle {
+    real loaded_settlement = 0;     ///< at the end of the hold under the peak pressure
+    real residual_settlement = 0;   ///< at the end of the hold after unloading
+    std::size_t steps = 0;          ///< all steps (ramps and holds)
+    std::size_t hold_steps = 0;     ///< steps of the two holds
+    bool converged = false;         ///< both holds reached hold_ratio
+};
+
+/// Loads the edge group `edge_group` of `d` with a pressure rising linearly from 0 to
+/// o.pressure over o.ramp_steps steps, holds it until the unbalanced-force ratio is at
+/// most o.hold_ratio (at most o.hold_max_steps), lowers it to 0 over o.ramp_steps and
+/// holds again; the settlement is the mean over the node group `nodes` (usually the
+/// footing's). The pressure is added to the domain's loads in increments (other loads
+/// stay). Domain::step's errors propagate.
+template <class Domain>
+PressureCycle pressure_cycle(Domain& d, std::string_view edge_group, std::string_view nodes,
+                             const PressureCycleOptions& o) {
+    require_positive("fdm::PressureCycleOptions pressure", o.pressure);
+    if (o.ramp_steps == 0) fail_input("fdm::PressureCycleOptions ramp_steps", o.ramp_steps, "must be >= 1");
+    require_non_negative("fdm::PressureCycleOptions dt", o.dt);
+    require_in_range("fdm::PressureCycleOptions safety", o.safety, 1e-6, 1.0);
+    require_positive("fdm::PressureCycleOptions hold_ratio", o.hold_ratio);
+    if (o.hold_max_steps == 0)
+        fail_input("fdm::PressureCycleOptions hold_max_steps", o.hold_max_steps, "must be >= 1");
+    const std::vector<std::size_t>& group = d.mesh().node_group(nodes);
+    if (group.empty()) fail_input("fdm::pressure_cycle nodes", std::string(nodes), "has no nodes");
+    const auto mean_y = [&] {
+        real y = 0;
+        for (const std::size_t i : group) y += d.node_displacement(i).y();
+        return y / static_cast<real>(group.size());
+    };
+    const real y0 = mean_y();
+    const real dt = o.dt > 0 ? o.dt : o.safety * d.critical_dt();
+    PressureCycle r;
+    r.converged = true;
+    const auto ramp = [&](real from, real to) {
+        const real n = static_cast<real>(o.ramp_steps);
+        for (std::size_t k = 1; k <= o.ramp_steps; ++k) {
+            const real p0 = from + (to - from) * static_cast<real>(k - 1) / n;
+            const real p1 = from + (to - from) * static_cast<real>(k) / n;
+            d.add_pressure(edge_group, p1 - p0);
+            d.step(dt);
+            ++r.steps;
+        }
+    };
+    const auto hold = [&] {
+        std::size_t k = 0;
+        while (k < o.hold_max_steps) {
+            d.step(dt);
+            ++k;
+            if (d.unbalanced_force_ratio() <= o.hold_ratio) break;
+        }
+        r.converged = r.converged && d.unbalanced_force_ratio() <= o.hold_ratio;
+        r.steps += k;
+        r.hold_steps += k;
+    };
+    ramp(0, o.pressure);
+    hold();
+    r.loaded_settlement = -(mean_y() - y0);
+    ramp(o.pressure, 0);
+    hold();
+    r.residual_settlement = -(mean_y() - y0);
     return r;
 }
 
