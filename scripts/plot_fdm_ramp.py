@@ -10,7 +10,6 @@ Owns the chart below; reads a results file, writes one PNG, touches nothing else
 
 Usage: /usr/bin/python3 scripts/plot_fdm_ramp.py [bench/results/fdm_ramp.jsonl] [--out docs/img]
 """
-import json
 import sys
 from pathlib import Path
 
@@ -19,21 +18,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from plot_bench import load  # noqa: E402
+
 COLORS = {"physical": "C0", "mass_scaled": "C3"}
 
 
 def read(path):
-    lines = []
-    with open(path) as f:
-        for k, text in enumerate(f, 1):
-            text = text.strip()
-            if not text:
-                continue
-            try:
-                lines.append(json.loads(text))
-            except json.JSONDecodeError as e:
-                sys.exit(f"plot_fdm_ramp: {path}:{k}: not a JSON line ({e})")
-    return [j for j in lines if j.get("bench") == "fdm_ramp"]
+    """The fdm_ramp lines of a results file (plot_bench.py's reader and its checks)."""
+    return load([path]).get("fdm_ramp", [])
 
 
 def plot(lines, out):
