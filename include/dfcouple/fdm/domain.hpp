@@ -307,7 +307,9 @@ public:
     /// on any mesh, whatever the zone shapes; times 1 + alpha with local damping (which can
     /// amplify a force by that much). Then critical_dt() == dt. On a graded mesh,
     /// where the smallest zone limits the physical step, a static solution takes far fewer
-    /// steps; the static answer does not depend on the masses. Gravity and node_mass()
+    /// steps; a unique static answer (an elastic problem, a collapse load) does not depend on
+    /// the masses, but an end state along a plastic load path does, through the ramp's
+    /// dynamics (docs/fdm-runtime.md, "Mass scaling and the load path"). Gravity and node_mass()
     /// keep the physical mass; time and velocities become pseudo-quantities (a prescribed
     /// velocity v moves a node by v dt per step), and the runaway limit
     /// (set_velocity_limit) is then a limit on that pseudo-velocity. A coupled run must
