@@ -9,7 +9,9 @@
 //   oblique_theta<deg>_f<f>   a disc hitting a wall at 60 degrees from the normal with
 //       friction mu = 0.1, e = 0.9 (gross sliding: tan theta > 3 mu (1 + e)):
 //       error = max(|v_t' / v_t'exact - 1|, |omega' / omega'exact - 1|) against the
-//       rigid-body impulse solution v_t' = v_t - mu (1 + e) v_n, omega' = -2 mu (1 + e) v_n / r.
+//       rigid-body impulse solution v_t' = v_t - mu (1 + e) v_n, omega' = -2 mu (1 + e) v_n / r;
+//       its two parts come along as vt_error and spin_error (the spin carries the error
+//       that remains at the smallest f, about 4e-4, and most of it at large f).
 //
 // Each case runs the impact at 8 contact-onset phases (the gap is closed in 2 + k/8
 // steps, k = 0..7): `error` is the mean of the 8 errors, `error_max` the largest; the
@@ -19,8 +21,12 @@
 // DomainOptions::safety); a run that goes unstable is written with error null and
 // "unstable": true.
 //
-// Usage: bench_dem_impact [--quick]   (quick: f in {0.01, 0.1, 0.5, 0.8}, the timing-corrected
-// cases only, fewer repeats; every line "quick": true)
+// Every line carries its scene (the impact: normal_<pair>_e<e> or oblique_theta60, the
+// Pareto group of scripts/plot_bench.py, so that the corrected and the _plain cases of an
+// impact share one front) and timing_correction (DomainOptions::correct_contact_timing).
+//
+// Usage: bench_dem_impact [--quick]   (quick: f in {0.01, 0.1, 0.5, 0.8}, both timing
+// corrections, fewer repeats; every line "quick": true)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -134,9 +140,10 @@ int main(int argc, char** argv) try {
     // mean over the phases of |measured / exact - 1| (the max comes along).
     struct Errors {
         double main = 0, second = 0;
+        double vt = 0, spin = 0;  // the oblique impact's two parts of `main`
     };
-    auto sweep = [&](Scene s, const std::string& family, const char* second_name, double kn, double mu, double zeta,
-                     double theta, auto&& errors) {
+    auto sweep = [&](Scene s, const std::string& scene, const std::string& family, const char* second_name, double kn,
+                     double mu, double zeta, double theta, auto&& errors) {
         for (double f : factors) {
             bench::Timer wall;
             std::vector<Outcome> out(phases);
@@ -149,7 +156,7 @@ int main(int argc, char** argv) try {
                     return bench::Timing{each, each};
                 },
                 policy);
-            double mean = 0, mx = 0, second = 0, steps = 0;
+            double mean = 0, mx = 0, second = 0, steps = 0, vt = 0, spin = 0;
             bool unstable = false;
             for (const Outcome& o : out) {
                 unstable = unstable || o.unstable;
@@ -157,6 +164,8 @@ int main(int argc, char** argv) try {
                 mean += e.main / phases;
                 mx = std::max(mx, e.main);
                 second += e.second / phases;
+                vt += e.vt / phases;
+                spin += e.spin / phases;
                 steps += static_cast<double>(o.steps) / phases;
             }
             bench::Record r{.bench = bench_name,
@@ -168,21 +177,24 @@ int main(int argc, char** argv) try {
                             .loop_s = rep.best.loop_s,
                             .wall_s = wall.seconds(),
                             .error = unstable ? bench::no_error : mean};
-            bench::record(r)
+            bench::JsonLine line = bench::record(r);
+            line.add("scene", scene)
+                .add("timing_correction", timing_correction)
                 .add("safety", f)
                 .add("dt", dt)
                 .add("error_max", unstable ? bench::no_error : mx)
                 .add(second_name, unstable ? bench::no_error : second)
                 .add("phases", phases)
                 .add("unstable", unstable)
-                .add("runs", rep.runs)
-                .print();
+                .add("runs", rep.runs);
+            if (s == Scene::oblique)
+                line.add("vt_error", unstable ? bench::no_error : vt).add("spin_error", unstable ? bench::no_error : spin);
+            line.print();
             bench::note("{:<22} {:>5} {:>7.1f} {:>10.3e} {:>10.3e} {:>10.3e} {:>9.2e}{}\n", family, f, steps, mean, mx,
                         second, rep.best.loop_s, unstable ? " unstable" : "");
         }
     };
     for (bool corrected : {true, false}) {
-    if (quick && !corrected) break;  // the plain (uncorrected) cases are the full run's comparison
     timing_correction = corrected;
     const std::string suffix = corrected ? "" : "_plain";
     // normal impacts: restitution, and the contact duration as the second error
@@ -192,12 +204,11 @@ int main(int argc, char** argv) try {
             const double zeta = zeta_of(e);
             const double m = rho * pi * R * R, meff = s == Scene::pair ? m / 2 : m;
             const double wn = std::sqrt(kn / meff), tc = pi / (wn * std::sqrt(1 - zeta * zeta));
-            sweep(s, fmt::format("normal_{}_e{}{}", s == Scene::pair ? "pair" : "wall", e, suffix), "duration_error", kn, 0, zeta,
-                  0, [&](const Outcome& o, double dt) {
-                      const double e_meas = s == Scene::pair ? o.vn / (2 * v) : o.vn / v;
-                      return Errors{std::abs(e_meas / e - 1),
-                                    std::abs(static_cast<double>(o.contact_passes) * dt / tc - 1)};
-                  });
+            const std::string scene = fmt::format("normal_{}_e{}", s == Scene::pair ? "pair" : "wall", e);
+            sweep(s, scene, scene + suffix, "duration_error", kn, 0, zeta, 0, [&](const Outcome& o, double dt) {
+                const double e_meas = s == Scene::pair ? o.vn / (2 * v) : o.vn / v;
+                return Errors{std::abs(e_meas / e - 1), std::abs(static_cast<double>(o.contact_passes) * dt / tc - 1)};
+            });
         }
     // oblique impact, gross sliding: tangential and angular rebound; the normal
     // restitution as the second error
@@ -205,10 +216,10 @@ int main(int argc, char** argv) try {
         const double kn_o = 1e8, mu = 0.1, e = 0.9, theta = 60 * pi / 180;
         const double vn = v * std::cos(theta), vt = v * std::sin(theta);
         const double vt_exact = vt - mu * (1 + e) * vn, w_exact = -2 * mu * (1 + e) * vn / R;
-        sweep(Scene::oblique, "oblique_theta60" + suffix, "restitution_error", kn_o, mu, zeta_of(e), theta,
-              [&](const Outcome& o, double) {
-                  return Errors{std::max(std::abs(o.vt / vt_exact - 1), std::abs(o.w / w_exact - 1)),
-                                std::abs(o.vn / (e * vn) - 1)};
+        sweep(Scene::oblique, "oblique_theta60", "oblique_theta60" + suffix, "restitution_error", kn_o, mu, zeta_of(e),
+              theta, [&](const Outcome& o, double) {
+                  const double vt_err = std::abs(o.vt / vt_exact - 1), spin_err = std::abs(o.w / w_exact - 1);
+                  return Errors{std::max(vt_err, spin_err), std::abs(o.vn / (e * vn) - 1), vt_err, spin_err};
               });
     }
     }
