@@ -31,7 +31,7 @@
 // n, and it scales with the pre-compression (squeeze 1e-4 instead of 1e-3: the E floor
 // falls to about 4e-4 at n = 16 and 24), as the softening by the compressive initial
 // contact forces (a term of order k_n x squeeze, which the closed form leaves out) would.
-// The jump and settle reaches the same floor at n <= 32 but not at n = 48 (nu 4e-3 to
+// The jump and settle stays within 3e-3 at n <= 32 but not at n = 48 (nu 4e-3 to
 // 1e-2 off): the jump of eps H at the roof is several pre-compression overlaps there, and
 // the settled state keeps the path the rows took (the shear springs are incremental).
 // Knobs: n (discs across, also the rows), de, alpha. Cost: steps of the loading, loop_s
