@@ -10,8 +10,10 @@
 //       friction mu = 0.1, e = 0.9 (gross sliding: tan theta > 3 mu (1 + e)):
 //       error = max(|v_t' / v_t'exact - 1|, |omega' / omega'exact - 1|) against the
 //       rigid-body impulse solution v_t' = v_t - mu (1 + e) v_n, omega' = -2 mu (1 + e) v_n / r;
-//       its two parts come along as vt_error and spin_error (the spin carries the error
-//       that remains at the smallest f, about 4e-4, and most of it at large f).
+//       its two parts come along as vt_error and spin_error. The floor at small f is the
+//       model's (docs/bench.md): the torque arm r - overlap shortens the spin (~ overlap / r),
+//       and the unclipped dashpot's pull at the end of the contact, under the cap mu |F_n|,
+//       adds tangential impulse (vt_error 2.6e-4), which partly cancels the arm in the spin.
 //
 // Each case runs the impact at 8 contact-onset phases (the gap is closed in 2 + k/8
 // steps, k = 0..7): `error` is the mean of the 8 errors, `error_max` the largest; the
