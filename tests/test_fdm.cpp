@@ -17,6 +17,7 @@
 
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"
 
 #include "fixtures.hpp"
@@ -136,6 +137,70 @@ TEMPLATE_TEST_CASE("fdm patch test: u_r = a r, u_z = b z + c on a distorted mesh
 // ---------------------------------------------------------------------------------
 // Elastic layer: oedometric settlement, gravity with lateral rollers, K0 at rest.
 // ---------------------------------------------------------------------------------
+
+namespace {
+// The largest difference between the vector-lane zone kernel and the scalar one, over
+// `rounds` calls on one distorted zone with the same velocities and stresses, relative
+// to the largest magnitude of each output (corner forces, stresses); the two must agree
+// (bit for bit where the compiler contracts no multiply-add: the same operations per
+// lane). A zone that stays elastic and one that yields every round (Mohr-Coulomb, c = 0).
+template <class C, class Disc, bool Large>
+std::array<real, 3> lanes_against_scalar(const typename C::params& p, real s0, real vscale, int rounds) {
+    using K = fdm::ZoneKernel<C, fdm::PlaneStrain, Disc>;
+    const auto mat = fdm::prepared_material<C>::get(p);
+    const std::array<std::uint32_t, 4> q{0, 1, 2, 3};
+    real X[4]{0.1, 1.3, 1.1, -0.2}, Y[4]{-0.05, 0.2, 1.4, 0.9};  // convex, no two sides parallel
+    const real VX[4]{0.3 * vscale, -0.7 * vscale, 0.11 * vscale, 0.5 * vscale};
+    const real VY[4]{-0.9 * vscale, 0.4 * vscale, 0.8 * vscale, -0.25 * vscale};
+    std::array<SymTensor, 4> sl, ss;
+    for (int t = 0; t < 4; ++t) sl[t] = ss[t] = SymTensor{s0 * (1 + 0.1 * t), s0 * (2 - 0.2 * t), 1.5 * s0, 0.07 * s0 * t};
+    std::array<typename C::state, 4> stl{}, sts{};
+    real cfl[8], cfs[8];
+    std::array<real, 3> worst{0, 0, 0};
+    for (int r = 0; r < rounds; ++r) {
+        const bool okl = K::template zone_lanes<Large>(mat, q, X, Y, VX, VY, sl.data(), stl.data(), cfl, 1e-3);
+        const bool oks = K::template zone_scalar<Large>(mat, q, X, Y, VX, VY, ss.data(), sts.data(), cfs, 1e-3);
+        CHECK(okl == oks);
+        real fmax = 0, smax = 0, df = 0, ds = 0;
+        for (int k = 0; k < 8; ++k) {
+            fmax = std::max(fmax, std::abs(cfs[k]));
+            df = std::max(df, std::abs(cfl[k] - cfs[k]));
+        }
+        for (int t = 0; t < 4; ++t)
+            for (const auto m : {&SymTensor::xx, &SymTensor::yy, &SymTensor::zz, &SymTensor::xy}) {
+                smax = std::max(smax, std::abs(ss[t].*m));
+                ds = std::max(ds, std::abs(sl[t].*m - ss[t].*m));
+            }
+        worst[0] = std::max(worst[0], df / fmax);
+        worst[1] = std::max(worst[1], ds / smax);
+    }
+    if constexpr (hooks::has_yield_flag<C>)
+        for (int t = 0; t < 4; ++t) worst[2] += stl[t].elastic() ? 0 : 1;  // yielded in the last round
+    return worst;
+}
+}  // namespace
+
+TEST_CASE("fdm zone kernel: the vector lanes give the scalar kernel's forces and stresses", "[fdm][patch]") {
+    const fdm::Elastic::params el{1e8, 0.3};
+    const fdm::MohrCoulomb::params mc{.E = 1e8, .nu = 0.3, .cohesion = 0, .friction = 10};
+    std::vector<std::pair<const char*, std::array<real, 3>>> cases{
+        {"elastic, mixed", lanes_against_scalar<fdm::Elastic, fdm::Mixed, false>(el, -1e5, 1, 4)},
+        {"elastic, mixed, large strain", lanes_against_scalar<fdm::Elastic, fdm::Mixed, true>(el, -1e5, 1, 4)},
+        {"elastic, constant strain", lanes_against_scalar<fdm::Elastic, fdm::ConstantStrain, false>(el, -1e5, 1, 4)},
+        {"mohr-coulomb, mixed", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, false>(mc, -1e5, 1, 4)},
+        {"mohr-coulomb, mixed, large strain", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, true>(mc, -1e5, 1, 4)},
+        {"mohr-coulomb, elastic zone", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, false>(
+                                           {.E = 1e8, .nu = 0.3, .cohesion = 1e9, .friction = 30}, -1e5, 1e-3, 4)},
+    };
+    for (const auto& [name, d] : cases) {
+        std::printf("zone kernel lanes vs scalar, %s: corner forces %.2e, stresses %.2e (relative)\n", name, d[0], d[1]);
+        CHECK(d[0] <= 1e-13);
+        CHECK(d[1] <= 1e-13);
+    }
+    CHECK(cases[3].second[2] == 4);  // the yielding zone yielded in every triangle (the lane return)
+    CHECK(cases[4].second[2] == 4);
+    CHECK(cases[5].second[2] == 0);  // and the elastic one in none
+}
 
 TEST_CASE("fdm oedometric layer: a full-width load q settles q H / M", "[fdm][static]") {
     const real W = 1.0, H = 2.0, q = 10e3;

@@ -10,6 +10,7 @@
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/fdm/lanes.hpp"
 
 namespace dfcouple::fdm {
 
@@ -53,6 +54,19 @@ struct Elastic {
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
         update(prepare(p), st, s, de);
+    }
+    /// update() on the four triangles of a zone as the lanes of one vector (lanes.hpp;
+    /// the zone kernel calls it when a model offers it): the same operations per lane.
+    [[gnu::always_inline]] static void update_lanes(const prepared& c, state*, lanes::V4& xx, lanes::V4& yy,
+                                                    lanes::V4& zz, lanes::V4& xy, const lanes::V4& dxx,
+                                                    const lanes::V4& dyy, const lanes::V4& dzz,
+                                                    const lanes::V4& dxy) noexcept {
+        const real G = c.G;
+        const lanes::V4 l = c.lambda * (dxx + dyy + dzz);
+        xx += l + 2 * G * dxx;
+        yy += l + 2 * G * dyy;
+        zz += l + 2 * G * dzz;
+        xy += 2 * G * dxy;
     }
 
     [[nodiscard]] static real wave_modulus(const params& p) noexcept { return p.oedometric(); }

@@ -8,7 +8,12 @@
 // Touches nothing else of the domain.
 //
 // Each quad is two overlays of two constant-strain triangles (A: abc + acd, B: abd +
-// bcd); docs/fdm.md has the equations. The zone geometry (triangle gradients) is
+// bcd); docs/fdm.md has the equations. In plane strain the four triangles are the
+// lanes of one vector (lanes.hpp: zone_lanes, the operations of the per-triangle
+// zone_scalar lane by lane, so the same results; one division for the four gradients,
+// and the corner forces summed per corner as vectors and stored as two, where the
+// per-triangle code's eight scalar sums were read back as vectors before they had
+// retired). The zone geometry (triangle gradients) is
 // recomputed from the node coordinates in every step rather than stored: it costs a
 // few flops per triangle but saves the memory traffic of 36 stored reals per zone, and
 // it is the same code for small and large strain.
@@ -16,11 +21,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "dfcouple/core/constitutive_hooks.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/fdm/discretization.hpp"
+#include "dfcouple/fdm/lanes.hpp"
 #include "dfcouple/fdm/mesh.hpp"
 
 namespace dfcouple::fdm {
@@ -122,9 +131,137 @@ struct ZoneKernel {
 
     /// One zone: strain increments, stress updates and the 8 corner forces (into cf).
     /// Returns false when a triangle is inverted or degenerate (checked in large strain).
+    /// Plane strain: the four triangles as vector lanes (zone_lanes); axisymmetry: one
+    /// triangle after the other (zone_scalar). The two give the same bits.
     template <bool Large, class Material>
     static bool zone(const Material& mat, const std::array<std::uint32_t, 4>& q, const real* X, const real* Y,
                      const real* VX, const real* VY, SymTensor* S, state* ST, real* cf, real dt) noexcept {
+        if constexpr (Geometry::axisymmetric)
+            return zone_scalar<Large>(mat, q, X, Y, VX, VY, S, ST, cf, dt);
+        else
+            return zone_lanes<Large>(mat, q, X, Y, VX, VY, S, ST, cf, dt);
+    }
+
+    /// The model updates the four triangles as vector lanes (update_lanes, lanes.hpp).
+    template <class Material>
+    static constexpr bool lane_update = requires(const Material& m, state* st, lanes::V4& v, const lanes::V4& c) {
+        Constitutive::update_lanes(m, st, v, v, v, v, c, c, c, c);
+    };
+
+    /// zone() with the four triangles as the lanes of one vector (plane strain): the
+    /// operations of zone_scalar per lane, in the same order; one division for the four
+    /// gradients, one for the two overlays' mean volumetric strain (and one for the four
+    /// rotations in large strain). The stress update is the model's update_lanes, or
+    /// else its update_zone or update per triangle on the stresses in memory.
+    template <bool Large, class Material>
+    [[gnu::always_inline]] static bool zone_lanes(const Material& mat, const std::array<std::uint32_t, 4>& q,
+                                                  const real* X, const real* Y, const real* VX, const real* VY,
+                                                  SymTensor* S, state* ST, real* cf, real dt) noexcept {
+        static_assert(!Geometry::axisymmetric, "zone_lanes: plane strain only");
+        using lanes::V4;
+        const V4 px{X[q[0]], X[q[1]], X[q[2]], X[q[3]]}, py{Y[q[0]], Y[q[1]], Y[q[2]], Y[q[3]]};
+        const V4 pu{VX[q[0]], VX[q[1]], VX[q[2]], VX[q[3]]}, pv{VY[q[0]], VY[q[1]], VY[q[2]], VY[q[3]]};
+        // the corners I, J, K of the triangles abc, acd, abd, bcd
+#define DFCOUPLE_FDM_IJK(v) \
+    const V4 v##i = __builtin_shufflevector(p##v, p##v, 0, 0, 0, 1); \
+    const V4 v##j = __builtin_shufflevector(p##v, p##v, 1, 2, 1, 2); \
+    const V4 v##k = __builtin_shufflevector(p##v, p##v, 2, 3, 3, 3)
+        DFCOUPLE_FDM_IJK(x);
+        DFCOUPLE_FDM_IJK(y);
+        DFCOUPLE_FDM_IJK(u);
+        DFCOUPLE_FDM_IJK(v);
+#undef DFCOUPLE_FDM_IJK
+        // kinematics()
+        const V4 ex0 = yj - yk, ex1 = yk - yi, ex2 = yi - yj;
+        const V4 ey0 = xk - xj, ey1 = xi - xk, ey2 = xj - xi;
+        const V4 a2 = ey2 * ex1 - ey1 * ex2;
+        const V4 ia = dt / a2;
+        const V4 lxx = (ui * ex0 + uj * ex1 + uk * ex2) * ia;
+        const V4 lxy = (ui * ey0 + uj * ey1 + uk * ey2) * ia;
+        const V4 lyx = (vi * ex0 + vj * ex1 + vk * ex2) * ia;
+        const V4 lyy = (vi * ey0 + vj * ey1 + vk * ey2) * ia;
+        V4 dxx = lxx, dyy = lyy;
+        const V4 dzz = V4{} + Geometry::out_of_plane_rate(0, 0) * dt, dxy = 0.5 * (lxy + lyx);
+        const real wgt = Geometry::weight(0);
+        // Discretization::combine (per overlay: lanes 0, 1 and 2, 3)
+        if constexpr (std::is_same_v<Discretization, Mixed>) {
+            const V4 w = 0.5 * a2 * wgt;
+            const V4 vol = dxx + dyy;  // PlaneStrain::volumetric
+            const V4 wv = w * vol;
+            // the pair's sum in both its lanes (addition commutes: the same bits in both)
+            const V4 mean = (wv + __builtin_shufflevector(wv, wv, 1, 0, 3, 2)) /
+                            (w + __builtin_shufflevector(w, w, 1, 0, 3, 2));
+            const V4 dv = mean - vol;
+            dxx += 0.5 * dv;  // PlaneStrain::add_volumetric
+            dyy += 0.5 * dv;
+        } else {
+            static_assert(std::is_same_v<Discretization, ConstantStrain>, "zone_lanes: a discretization it knows");
+        }
+        V4 sxx, syy, szz, sxy;
+        const auto rotate_lanes = [&] {
+            const V4 th = 0.5 * (lyx - lxy);  // the spin w dt
+            const V4 d = 1 / (1 + th * th);
+            const V4 c2 = (1 - th * th) * d, s2 = 2 * th * d;
+            const V4 m = 0.5 * (sxx + syy), h = 0.5 * (sxx - syy);
+            const V4 rxx = m + h * c2 - sxy * s2, ryy = m - h * c2 + sxy * s2, rxy = h * s2 + sxy * c2;
+            sxx = rxx;
+            syy = ryy;
+            sxy = rxy;
+        };
+        if constexpr (lane_update<Material>) {
+            lanes::load(S, sxx, syy, szz, sxy);
+            if constexpr (Large) rotate_lanes();
+            Constitutive::update_lanes(mat, ST, sxx, syy, szz, sxy, dxx, dyy, dzz, dxy);
+            lanes::store(S, sxx, syy, szz, sxy);
+        } else {
+            if constexpr (Large) {
+                lanes::load(S, sxx, syy, szz, sxy);
+                rotate_lanes();
+                lanes::store(S, sxx, syy, szz, sxy);
+            }
+            std::array<SymTensor, 4> de;
+            lanes::store(de.data(), dxx, dyy, dzz, dxy);
+            if constexpr (zone_update<Material>) {
+                Constitutive::update_zone(mat, ST, S, de.data());
+            } else {
+                for (int t = 0; t < 4; ++t) {
+                    SymTensor s = S[t];
+                    Constitutive::update(mat, ST[t], s, de[t]);
+                    S[t] = s;
+                }
+            }
+            lanes::load_scalar(S, sxx, syy, szz, sxy);
+        }
+        // corner_forces(): per triangle, the forces of its corners I, J, K
+        const real c = 0.25 * wgt;
+        const V4 f0x = c * (sxx * ex0 + sxy * ey0), f0y = c * (sxy * ex0 + syy * ey0);
+        const V4 f1x = c * (sxx * ex1 + sxy * ey1), f1y = c * (sxy * ex1 + syy * ey1);
+        const V4 f2x = -(f0x + f1x), f2y = -(f0y + f1y);
+        // per corner a, b, c, d its triangles' forces in triangle order: a: (abc I, acd I,
+        // abd I), b: (abc J, abd J, bcd I), c: (abc K, acd J, bcd J), d: (acd K, abd K, bcd K)
+        const auto corners = [](const V4& f0, const V4& f1, const V4& f2, V4& out) {
+            const V4 p = __builtin_shufflevector(__builtin_shufflevector(f0, f1, 0, 4, 0, 4), f2, 0, 1, 4, 5);
+            const V4 r = __builtin_shufflevector(__builtin_shufflevector(f0, f1, 1, 6, 5, 5), f2, 0, 1, 2, 6);
+            const V4 t = __builtin_shufflevector(__builtin_shufflevector(f0, f1, 2, 3, 7, 7), f2, 0, 1, 2, 7);
+            out = V4{} - p;
+            out -= r;
+            out -= t;
+        };
+        V4 fx, fy;
+        corners(f0x, f1x, f2x, fx);
+        corners(f0y, f1y, f2y, fy);
+        const V4 lo = __builtin_shufflevector(fx, fy, 0, 4, 1, 5), hi = __builtin_shufflevector(fx, fy, 2, 6, 3, 7);
+        std::memcpy(cf, &lo, sizeof(V4));
+        std::memcpy(cf + 4, &hi, sizeof(V4));
+        if constexpr (Large) return a2[0] > 0 && a2[1] > 0 && a2[2] > 0 && a2[3] > 0;
+        return true;
+    }
+
+    /// zone() one triangle after the other (axisymmetry; and the reference zone_lanes
+    /// is tested against).
+    template <bool Large, class Material>
+    static bool zone_scalar(const Material& mat, const std::array<std::uint32_t, 4>& q, const real* X, const real* Y,
+                            const real* VX, const real* VY, SymTensor* S, state* ST, real* cf, real dt) noexcept {
         const real px[4]{X[q[0]], X[q[1]], X[q[2]], X[q[3]]};
         const real py[4]{Y[q[0]], Y[q[1]], Y[q[2]], Y[q[3]]};
         const real vx[4]{VX[q[0]], VX[q[1]], VX[q[2]], VX[q[3]]};

@@ -1,0 +1,66 @@
+#pragma once
+// fdm::lanes: the four sub-zone triangles of a zone as the lanes of one vector (GCC/
+// clang vector extensions; AVX registers where the target has them, SSE2 pairs
+// without), for the zone kernel (force_pass.hpp) and the constitutive models that
+// offer a lane update (fdm::Elastic::update_lanes). Lane t is triangle t (abc, acd,
+// abd, bcd). Owns the vector type and the moves between a zone's four SymTensors and
+// four component vectors; touches nothing else.
+//
+// Every operation on a lane is the operation the scalar code does on that triangle,
+// in the same order, so a lane's result has the scalar result's bits (where the
+// compiler contracts a * b + c into one fused multiply-add it may do so differently
+// in the two forms). No function here takes or returns a vector by value: without
+// AVX that would change the ABI (-Wpsabi); they are always inlined.
+#include <cstring>
+
+#include "dfcouple/core/types.hpp"
+
+namespace dfcouple::fdm::lanes {
+
+using V4 = real __attribute__((vector_size(4 * sizeof(real))));
+
+/// The four triangles' stresses (or strains) as component vectors xx, yy, zz, xy:
+/// four row loads and a 4 x 4 transpose.
+[[gnu::always_inline]] inline void load(const SymTensor* s, V4& xx, V4& yy, V4& zz, V4& xy) noexcept {
+    static_assert(sizeof(SymTensor) == sizeof(V4));
+    V4 r0, r1, r2, r3;
+    std::memcpy(&r0, s + 0, sizeof(V4));
+    std::memcpy(&r1, s + 1, sizeof(V4));
+    std::memcpy(&r2, s + 2, sizeof(V4));
+    std::memcpy(&r3, s + 3, sizeof(V4));
+    const V4 t0 = __builtin_shufflevector(r0, r1, 0, 4, 2, 6);  // xx0 xx1 zz0 zz1
+    const V4 t1 = __builtin_shufflevector(r0, r1, 1, 5, 3, 7);  // yy0 yy1 xy0 xy1
+    const V4 t2 = __builtin_shufflevector(r2, r3, 0, 4, 2, 6);
+    const V4 t3 = __builtin_shufflevector(r2, r3, 1, 5, 3, 7);
+    xx = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+    zz = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+    yy = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+    xy = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+}
+/// The same from memory that was just written one real at a time (a constitutive
+/// update per triangle): scalar loads, which the stores forward to (a vector load
+/// over several scalar stores would wait for them to retire).
+[[gnu::always_inline]] inline void load_scalar(const SymTensor* s, V4& xx, V4& yy, V4& zz, V4& xy) noexcept {
+    xx = V4{s[0].xx, s[1].xx, s[2].xx, s[3].xx};
+    yy = V4{s[0].yy, s[1].yy, s[2].yy, s[3].yy};
+    zz = V4{s[0].zz, s[1].zz, s[2].zz, s[3].zz};
+    xy = V4{s[0].xy, s[1].xy, s[2].xy, s[3].xy};
+}
+/// The component vectors back into the four SymTensors (the transpose, four row stores).
+[[gnu::always_inline]] inline void store(SymTensor* s, const V4& xx, const V4& yy, const V4& zz,
+                                         const V4& xy) noexcept {
+    const V4 t0 = __builtin_shufflevector(xx, yy, 0, 4, 1, 5);  // xx0 yy0 xx1 yy1
+    const V4 t1 = __builtin_shufflevector(zz, xy, 0, 4, 1, 5);  // zz0 xy0 zz1 xy1
+    const V4 t2 = __builtin_shufflevector(xx, yy, 2, 6, 3, 7);
+    const V4 t3 = __builtin_shufflevector(zz, xy, 2, 6, 3, 7);
+    const V4 r0 = __builtin_shufflevector(t0, t1, 0, 1, 4, 5);
+    const V4 r1 = __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
+    const V4 r2 = __builtin_shufflevector(t2, t3, 0, 1, 4, 5);
+    const V4 r3 = __builtin_shufflevector(t2, t3, 2, 3, 6, 7);
+    std::memcpy(static_cast<void*>(s + 0), &r0, sizeof(V4));
+    std::memcpy(static_cast<void*>(s + 1), &r1, sizeof(V4));
+    std::memcpy(static_cast<void*>(s + 2), &r2, sizeof(V4));
+    std::memcpy(static_cast<void*>(s + 3), &r3, sizeof(V4));
+}
+
+}  // namespace dfcouple::fdm::lanes
