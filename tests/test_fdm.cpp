@@ -202,6 +202,54 @@ TEST_CASE("fdm zone kernel: the vector lanes give the scalar kernel's forces and
     CHECK(cases[5].second[2] == 0);  // and the elastic one in none
 }
 
+TEST_CASE("fdm Mohr-Coulomb: the lane update is update() per triangle, flags and plastic shear included",
+          "[fdm][patch]") {
+    // trials of every kind: elastic, onto S13 in line, out of line (edges, tension),
+    // one lane of a kind at a time and mixed in one zone
+    const fdm::MohrCoulomb::params mp{.E = 1e8, .nu = 0.3, .cohesion = 5e3, .friction = 25, .dilation = 5,
+                                      .tension = 2e3};
+    const auto c = fdm::MohrCoulomb::prepare(mp);
+    std::uint64_t seed = 12345;
+    const auto uniform = [&seed] {  // in [-1, 1)
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<real>(seed >> 11) / static_cast<real>(1ULL << 52) - 1;
+    };
+    int differ = 0, yielded = 0, out_of_line_kinds = 0;
+    for (int z = 0; z < 2000; ++z) {
+        SymTensor s[4], de[4];
+        fdm::MohrCoulomb::state sl[4], ss[4];
+        for (int k = 0; k < 4; ++k) {
+            s[k] = {-1e5 + 8e4 * uniform(), -1e5 + 8e4 * uniform(), -1e5 + 8e4 * uniform(), 3e4 * uniform()};
+            de[k] = {2e-4 * uniform(), 2e-4 * uniform(), 0, 2e-4 * uniform()};
+            sl[k].flags = ss[k].flags = static_cast<std::uint8_t>(z % 16);  // the old flags are cleared
+            sl[k].plastic_shear = ss[k].plastic_shear = 1e-3 * (k + 1);
+        }
+        using V4 = fdm::lanes::V4;
+        V4 xx, yy, zz, xy, dxx, dyy, dzz, dxy;
+        fdm::lanes::load(s, xx, yy, zz, xy);
+        fdm::lanes::load(de, dxx, dyy, dzz, dxy);
+        fdm::MohrCoulomb::update_lanes(c, sl, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
+        SymTensor out[4];
+        fdm::lanes::store(out, xx, yy, zz, xy);
+        for (int k = 0; k < 4; ++k) {
+            SymTensor r = s[k];
+            fdm::MohrCoulomb::update(c, ss[k], r, de[k]);
+            differ += (r.xx != out[k].xx || r.yy != out[k].yy || r.zz != out[k].zz || r.xy != out[k].xy ||
+                       sl[k].flags != ss[k].flags || sl[k].plastic_shear != ss[k].plastic_shear)
+                          ? 1
+                          : 0;
+            yielded += ss[k].elastic() ? 0 : 1;
+            out_of_line_kinds |= ss[k].tension() ? 1 : 0;
+        }
+    }
+    std::printf("Mohr-Coulomb lanes vs update(): %d of 8000 triangles differ; %d yielded, tension returns: %s\n",
+                differ, yielded, out_of_line_kinds ? "yes" : "no");
+    CHECK(differ == 0);
+    CHECK(yielded > 1000);  // the returns are exercised, not only the elastic test
+    CHECK(yielded < 7000);
+    CHECK(out_of_line_kinds == 1);
+}
+
 TEST_CASE("fdm oedometric layer: a full-width load q settles q H / M", "[fdm][static]") {
     const real W = 1.0, H = 2.0, q = 10e3;
     const auto xs = fdm::graded_axis(0, W, 3), ys = fdm::graded_axis(0, H, 12, 0.5);

@@ -34,10 +34,14 @@
 // one takes the return its trial points to (S13, else the edge or corner it breaks
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
-// The zone loop hands over a zone's four triangles at once (update_zone(): a zone that
-// yielded runs them as the lanes of one vector, branch-free, with one vector square
-// root and one vector division); the return onto S13 alone, the one most yielding
-// trials take, is made in line, every other one out of line.
+// The zone loop hands over a zone's four triangles at once: in plane strain as the
+// lanes of one vector (update_lanes(), lanes.hpp: the trial, the test and the return
+// onto S13 branch-free, with one vector square root and one vector division, the
+// states as two vector loads and stores; a zone none of whose trials violates a
+// surface leaves after the test), in axisymmetry in memory (update_zone(): a zone
+// that yielded runs them as lanes, the others per triangle); the return onto S13
+// alone, the one most yielding trials take, is made in line, every other one out of
+// line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
@@ -45,7 +49,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -57,6 +63,7 @@
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
 #include "dfcouple/core/types.hpp"
+#include "dfcouple/fdm/lanes.hpp"
 
 namespace dfcouple::fdm {
 
@@ -381,13 +388,34 @@ private:
     // extensions: plain SSE2 pairs without AVX). The operations of update() per lane,
     // in the same order; the selections of principal() and to_xy() as masks.
     // (No function takes or returns a vector: without AVX that would change the ABI.)
-    using V4 = real __attribute__((vector_size(4 * sizeof(real))));
+    using V4 = lanes::V4;
     using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
     [[gnu::always_inline]] static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
         const V4 dxx{de[0].xx, de[1].xx, de[2].xx, de[3].xx}, dyy{de[0].yy, de[1].yy, de[2].yy, de[3].yy};
         const V4 dzz{de[0].zz, de[1].zz, de[2].zz, de[3].zz}, dxy{de[0].xy, de[1].xy, de[2].xy, de[3].xy};
         V4 xx{s[0].xx, s[1].xx, s[2].xx, s[3].xx}, yy{s[0].yy, s[1].yy, s[2].yy, s[3].yy};
         V4 zz{s[0].zz, s[1].zz, s[2].zz, s[3].zz}, xy{s[0].xy, s[1].xy, s[2].xy, s[3].xy};
+        update_lanes<false>(p, st, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
+        for (int k = 0; k < 4; ++k) s[k] = {xx[k], yy[k], zz[k], xy[k]};
+    }
+
+public:
+    /// update() on the four triangles of a zone as the lanes of one vector (lanes.hpp;
+    /// the zone kernel calls it in plane strain, the stresses and strains already in
+    /// lanes): zone_lanes() on them, for every zone; a zone none of whose trials
+    /// violates a surface leaves after the test.
+    [[gnu::always_inline]] static void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz, V4& xy,
+                                                    const V4& dxx, const V4& dyy, const V4& dzz,
+                                                    const V4& dxy) noexcept {
+        update_lanes<true>(p, st, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
+    }
+
+private:
+    // zone_lanes() on lanes; EarlyExit: a zone with no violation leaves after the test.
+    template <bool EarlyExit>
+    [[gnu::always_inline]] static void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz, V4& xy,
+                                                    const V4& dxx, const V4& dyy, const V4& dzz,
+                                                    const V4& dxy) noexcept {
         // trial()
         const V4 l = p.lambda * (dxx + dyy + dzz);
         xx += l + p.G2 * dxx;
@@ -411,6 +439,16 @@ private:
         const V4 tol = 1e-12 * ((s0 < real(0) ? -s0 : s0) + (s2 < real(0) ? -s2 : s2) + p.cohesion);
         const V4 f13 = -s0 + p.nphi * s2 - p.kc;
         const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
+        if constexpr (EarlyExit) {
+            const M4 any = viol_s | viol_t;
+            if ((any[0] | any[1] | any[2] | any[3]) == 0) {  // elastic(): the flags of the last update cleared
+                for (int k = 0; k < 4; ++k) {
+                    const auto flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
+                    if (flags != st[k].flags) st[k].flags = flags;
+                }
+                return;
+            }
+        }
         const V4 lam = f13 * p.inv13;
         const V4 x0 = s0 - lam * p.dm13[0], x1 = s1 - lam * p.dm13[1], x2 = s2 - lam * p.dm13[2];
         const M4 s13 = p.s13 ? ~M4{} : M4{};
@@ -426,17 +464,31 @@ private:
         zz = (ret ? rzz : zz);
         xy = (ret ? kk * xy : xy);
         const M4 other = ~ret & (viol_s | viol_t);  // yielding, not onto S13 in line
-        for (int k = 0; k < 4; ++k) {
-            s[k] = {xx[k], yy[k], zz[k], xy[k]};
-            const auto flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
-            if (ret[k]) {
-                st[k].flags = flags | shear_now | shear_past;
-                st[k].plastic_shear += lam[k] * p.gam13;
-            } else {
-                st[k].flags = flags;
-                if (other[k]) s[k] = plastic<true>(p, st[k], s[k]);
+        // the four states as lanes (two vector loads, the word of the flags with its
+        // padding bytes and plastic_shear): the flags of the last update cleared, the
+        // returned lanes' set and their plastic shear added
+        static_assert(sizeof(state) == 2 * sizeof(real) && offsetof(state, flags) == 0 &&
+                      offsetof(state, plastic_shear) == sizeof(real));
+        V4 a, b;
+        std::memcpy(&a, static_cast<const void*>(st), sizeof(V4));
+        std::memcpy(&b, static_cast<const void*>(st + 2), sizeof(V4));
+        const M4 words = (M4)__builtin_shufflevector(a, b, 0, 2, 4, 6);  // vector casts: the bits as they are
+        const V4 ps = __builtin_shufflevector(a, b, 1, 3, 5, 7);
+        const M4 nw = (words & ~std::int64_t{shear_now | tension_now}) | (ret & std::int64_t{shear_now | shear_past});
+        const V4 nps = (ret ? ps + lam * p.gam13 : ps);
+        a = __builtin_shufflevector((V4)nw, nps, 0, 4, 1, 5);
+        b = __builtin_shufflevector((V4)nw, nps, 2, 6, 3, 7);
+        std::memcpy(static_cast<void*>(st), &a, sizeof(V4));
+        std::memcpy(static_cast<void*>(st + 2), &b, sizeof(V4));
+        if ((other[0] | other[1] | other[2] | other[3]) == 0) return;
+        for (int k = 0; k < 4; ++k)
+            if (other[k]) {
+                const SymTensor r = plastic<true>(p, st[k], SymTensor{xx[k], yy[k], zz[k], xy[k]});
+                xx[k] = r.xx;
+                yy[k] = r.yy;
+                zz[k] = r.zz;
+                xy[k] = r.xy;
             }
-        }
     }
 
     // Back to x-y from returned principal stresses x: the principal directions are kept.
