@@ -330,15 +330,30 @@ struct CornerLists {
 
     /// Adds node i's corner forces cf to (fx, fy) and their magnitudes per component to
     /// (ax, ay), in ascending zone order; CB, CO: begin and corner (raw, for the hot loop).
+    /// The (x, y) pairs as the lanes of one vector (the same additions per lane).
     static void gather(const std::uint32_t* CB, const std::uint32_t* CO, const real* cf, std::size_t i, real& fx,
                        real& fy, real& ax, real& ay) noexcept {
-        for (std::uint32_t c = CB[i]; c < CB[i + 1]; ++c) {
-            const real x = cf[CO[c]], y = cf[CO[c] + 1];
-            fx += x;
-            fy += y;
-            ax += std::abs(x);
-            ay += std::abs(y);
+        using V2 = real __attribute__((vector_size(2 * sizeof(real))));
+        V2 f{fx, fy}, a{ax, ay};
+        const auto add = [&](std::uint32_t o) {
+            V2 p;
+            std::memcpy(&p, cf + o, sizeof(V2));
+            f += p;
+            a += (p < 0 ? -p : p);
+        };
+        const std::uint32_t b = CB[i], e = CB[i + 1];
+        if (e - b == 4) {  // an interior node of a quad mesh: unrolled
+            add(CO[b]);
+            add(CO[b + 1]);
+            add(CO[b + 2]);
+            add(CO[b + 3]);
+        } else {
+            for (std::uint32_t c = b; c < e; ++c) add(CO[c]);
         }
+        fx = f[0];
+        fy = f[1];
+        ax = a[0];
+        ay = a[1];
     }
     void gather(const real* cf, std::size_t i, real& fx, real& fy, real& ax, real& ay) const noexcept {
         gather(begin.data(), corner.data(), cf, i, fx, fy, ax, ay);
