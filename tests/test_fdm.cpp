@@ -17,6 +17,7 @@
 
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
+#include "dfcouple/fdm/mohr_coulomb.hpp"
 #include "dfcouple/fdm/output.hpp"
 
 #include "fixtures.hpp"
@@ -136,6 +137,118 @@ TEMPLATE_TEST_CASE("fdm patch test: u_r = a r, u_z = b z + c on a distorted mesh
 // ---------------------------------------------------------------------------------
 // Elastic layer: oedometric settlement, gravity with lateral rollers, K0 at rest.
 // ---------------------------------------------------------------------------------
+
+namespace {
+// The largest difference between the vector-lane zone kernel and the scalar one, over
+// `rounds` calls on one distorted zone with the same velocities and stresses, relative
+// to the largest magnitude of each output (corner forces, stresses); the two must agree
+// (bit for bit where the compiler contracts no multiply-add: the same operations per
+// lane). A zone that stays elastic and one that yields every round (Mohr-Coulomb, c = 0).
+template <class C, class Disc, bool Large>
+std::array<real, 3> lanes_against_scalar(const typename C::params& p, real s0, real vscale, int rounds) {
+    using K = fdm::ZoneKernel<C, fdm::PlaneStrain, Disc>;
+    const auto mat = fdm::prepared_material<C>::get(p);
+    const std::array<std::uint32_t, 4> q{0, 1, 2, 3};
+    real X[4]{0.1, 1.3, 1.1, -0.2}, Y[4]{-0.05, 0.2, 1.4, 0.9};  // convex, no two sides parallel
+    const real VX[4]{0.3 * vscale, -0.7 * vscale, 0.11 * vscale, 0.5 * vscale};
+    const real VY[4]{-0.9 * vscale, 0.4 * vscale, 0.8 * vscale, -0.25 * vscale};
+    std::array<SymTensor, 4> sl, ss;
+    for (int t = 0; t < 4; ++t) sl[t] = ss[t] = SymTensor{s0 * (1 + 0.1 * t), s0 * (2 - 0.2 * t), 1.5 * s0, 0.07 * s0 * t};
+    std::array<typename C::state, 4> stl{}, sts{};
+    real cfl[8], cfs[8];
+    std::array<real, 3> worst{0, 0, 0};
+    for (int r = 0; r < rounds; ++r) {
+        const bool okl = K::template zone_lanes<Large>(mat, q, X, Y, VX, VY, sl.data(), stl.data(), cfl, 1e-3);
+        const bool oks = K::template zone_scalar<Large>(mat, q, X, Y, VX, VY, ss.data(), sts.data(), cfs, 1e-3);
+        CHECK(okl == oks);
+        real fmax = 0, smax = 0, df = 0, ds = 0;
+        for (int k = 0; k < 8; ++k) {
+            fmax = std::max(fmax, std::abs(cfs[k]));
+            df = std::max(df, std::abs(cfl[k] - cfs[k]));
+        }
+        for (int t = 0; t < 4; ++t)
+            for (const auto m : {&SymTensor::xx, &SymTensor::yy, &SymTensor::zz, &SymTensor::xy}) {
+                smax = std::max(smax, std::abs(ss[t].*m));
+                ds = std::max(ds, std::abs(sl[t].*m - ss[t].*m));
+            }
+        worst[0] = std::max(worst[0], df / fmax);
+        worst[1] = std::max(worst[1], ds / smax);
+    }
+    if constexpr (hooks::has_yield_flag<C>)
+        for (int t = 0; t < 4; ++t) worst[2] += stl[t].elastic() ? 0 : 1;  // yielded in the last round
+    return worst;
+}
+}  // namespace
+
+TEST_CASE("fdm zone kernel: the vector lanes give the scalar kernel's forces and stresses", "[fdm][patch]") {
+    const fdm::Elastic::params el{1e8, 0.3};
+    const fdm::MohrCoulomb::params mc{.E = 1e8, .nu = 0.3, .cohesion = 0, .friction = 10};
+    std::vector<std::pair<const char*, std::array<real, 3>>> cases{
+        {"elastic, mixed", lanes_against_scalar<fdm::Elastic, fdm::Mixed, false>(el, -1e5, 1, 4)},
+        {"elastic, mixed, large strain", lanes_against_scalar<fdm::Elastic, fdm::Mixed, true>(el, -1e5, 1, 4)},
+        {"elastic, constant strain", lanes_against_scalar<fdm::Elastic, fdm::ConstantStrain, false>(el, -1e5, 1, 4)},
+        {"mohr-coulomb, mixed", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, false>(mc, -1e5, 1, 4)},
+        {"mohr-coulomb, mixed, large strain", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, true>(mc, -1e5, 1, 4)},
+        {"mohr-coulomb, elastic zone", lanes_against_scalar<fdm::MohrCoulomb, fdm::Mixed, false>(
+                                           {.E = 1e8, .nu = 0.3, .cohesion = 1e9, .friction = 30}, -1e5, 1e-3, 4)},
+    };
+    for (const auto& [name, d] : cases) {
+        std::printf("zone kernel lanes vs scalar, %s: corner forces %.2e, stresses %.2e (relative)\n", name, d[0], d[1]);
+        CHECK(d[0] <= 1e-13);
+        CHECK(d[1] <= 1e-13);
+    }
+    CHECK(cases[3].second[2] == 4);  // the yielding zone yielded in every triangle (the lane return)
+    CHECK(cases[4].second[2] == 4);
+    CHECK(cases[5].second[2] == 0);  // and the elastic one in none
+}
+
+TEST_CASE("fdm Mohr-Coulomb: the lane update is update() per triangle, flags and plastic shear included",
+          "[fdm][patch]") {
+    // trials of every kind: elastic, onto S13 in line, out of line (edges, tension),
+    // one lane of a kind at a time and mixed in one zone
+    const fdm::MohrCoulomb::params mp{.E = 1e8, .nu = 0.3, .cohesion = 5e3, .friction = 25, .dilation = 5,
+                                      .tension = 2e3};
+    const auto c = fdm::MohrCoulomb::prepare(mp);
+    std::uint64_t seed = 12345;
+    const auto uniform = [&seed] {  // in [-1, 1)
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<real>(seed >> 11) / static_cast<real>(1ULL << 52) - 1;
+    };
+    int differ = 0, yielded = 0, out_of_line_kinds = 0;
+    for (int z = 0; z < 2000; ++z) {
+        SymTensor s[4], de[4];
+        fdm::MohrCoulomb::state sl[4], ss[4];
+        for (int k = 0; k < 4; ++k) {
+            s[k] = {-1e5 + 8e4 * uniform(), -1e5 + 8e4 * uniform(), -1e5 + 8e4 * uniform(), 3e4 * uniform()};
+            de[k] = {2e-4 * uniform(), 2e-4 * uniform(), 0, 2e-4 * uniform()};
+            sl[k].flags = ss[k].flags = static_cast<std::uint8_t>(z % 16);  // the old flags are cleared
+            sl[k].plastic_shear = ss[k].plastic_shear = 1e-3 * (k + 1);
+        }
+        using V4 = fdm::lanes::V4;
+        V4 xx, yy, zz, xy, dxx, dyy, dzz, dxy;
+        fdm::lanes::load(s, xx, yy, zz, xy);
+        fdm::lanes::load(de, dxx, dyy, dzz, dxy);
+        fdm::MohrCoulomb::update_lanes(c, sl, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
+        SymTensor out[4];
+        fdm::lanes::store(out, xx, yy, zz, xy);
+        for (int k = 0; k < 4; ++k) {
+            SymTensor r = s[k];
+            fdm::MohrCoulomb::update(c, ss[k], r, de[k]);
+            differ += (r.xx != out[k].xx || r.yy != out[k].yy || r.zz != out[k].zz || r.xy != out[k].xy ||
+                       sl[k].flags != ss[k].flags || sl[k].plastic_shear != ss[k].plastic_shear)
+                          ? 1
+                          : 0;
+            yielded += ss[k].elastic() ? 0 : 1;
+            out_of_line_kinds |= ss[k].tension() ? 1 : 0;
+        }
+    }
+    std::printf("Mohr-Coulomb lanes vs update(): %d of 8000 triangles differ; %d yielded, tension returns: %s\n",
+                differ, yielded, out_of_line_kinds ? "yes" : "no");
+    CHECK(differ == 0);
+    CHECK(yielded > 1000);  // the returns are exercised, not only the elastic test
+    CHECK(yielded < 7000);
+    CHECK(out_of_line_kinds == 1);
+}
 
 TEST_CASE("fdm oedometric layer: a full-width load q settles q H / M", "[fdm][static]") {
     const real W = 1.0, H = 2.0, q = 10e3;
