@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <optional>
 #include <string>
@@ -336,6 +337,61 @@ inline void do_not_optimize(const T& value) {
 template <class... Args>
 inline void note(fmt::format_string<Args...> f, Args&&... args) {
     fmt::print(stderr, f, std::forward<Args>(args)...);
+}
+
+// ------------------------------------------------------------------ coupled overhead
+
+/// Processor time of the whole process (all its threads), s: unlike wall-clock time
+/// it leaves out the time the process waits for a core on a shared machine.
+[[nodiscard]] inline double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+/// The median of v (NaN for an empty v).
+[[nodiscard]] inline double median(std::vector<double> v) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(v.begin(), v.end());
+    const std::size_t k = v.size() / 2;
+    return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
+/// Per-step times (s/step, wall clock and processor) of a coupled run and of its two
+/// domains stepped alone, one entry per round (interleave()).
+struct InterleavedTimes {
+    std::vector<double> coupled, discrete, continuum;              ///< wall clock
+    std::vector<double> coupled_cpu, discrete_cpu, continuum_cpu;  ///< processor time
+    double coupled_total_s = 0;                                    ///< every coupled timed step (wall clock)
+
+    /// median coupled / (median discrete + median continuum): 1 when coupling costs nothing.
+    [[nodiscard]] double overhead_ratio() const { return median(coupled) / (median(discrete) + median(continuum)); }
+    [[nodiscard]] double overhead_ratio_cpu() const {
+        return median(coupled_cpu) / (median(discrete_cpu) + median(continuum_cpu));
+    }
+};
+
+/// The coupled step against the two domains alone, timed in `rounds` interleaved rounds
+/// (the machine's speed drifts, so every round has all three; take the medians). Each
+/// callable runs `steps` steps when called with `steps`: `coupled` on the live scene,
+/// `discrete` and `continuum` on copies of its domains made inside the call (the scene
+/// itself is only ever stepped coupled).
+template <class Coupled, class Discrete, class Continuum>
+[[nodiscard]] InterleavedTimes interleave(int rounds, std::int64_t steps, Coupled&& coupled, Discrete&& discrete,
+                                          Continuum&& continuum) {
+    InterleavedTimes t;
+    const auto per_step = [&](double s) { return s / static_cast<double>(steps); };
+    const auto time = [&](auto&& run, std::vector<double>& wall, std::vector<double>& cpu) {
+        const Timer w;
+        const double c0 = cpu_seconds();
+        run(steps);
+        const double s = w.seconds();
+        cpu.push_back(per_step(cpu_seconds() - c0));
+        wall.push_back(per_step(s));
+        return s;
+    };
+    for (int r = 0; r < rounds; ++r) {
+        t.coupled_total_s += time(coupled, t.coupled, t.coupled_cpu);
+        (void)time(discrete, t.discrete, t.discrete_cpu);
+        (void)time(continuum, t.continuum, t.continuum_cpu);
+    }
+    return t;
 }
 
 }  // namespace dfcouple::bench

@@ -44,7 +44,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <exception>
 #include <string>
 #include <utility>
@@ -91,16 +90,6 @@ struct Plan {
     int rounds = 0;
 };
 
-/// Processor time of the whole process (all its threads), s: unlike wall-clock time
-/// it leaves out the time the process waits for a core on a shared machine.
-double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t k = v.size() / 2;
-    return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-}
-
 void run_case(int threads, const Plan& plan) {
 #ifdef _OPENMP
     omp_set_num_threads(threads);
@@ -125,52 +114,37 @@ void run_case(int threads, const Plan& plan) {
     Grains& dem = scene.dem();
     Soil& soil = scene.soil();
     CouplerPhaseTimes phases;
-    std::vector<double> coupled, dem_alone, fdm_alone, coupled_cpu, dem_cpu, fdm_cpu;
-    const auto per_step = [&](double s) { return s / static_cast<double>(plan.steps); };
-    double loop_s = 0;
-    for (int r = 0; r < plan.rounds; ++r) {
-        scene.coupler().set_phase_times(&phases);
-        bench::Timer t;
-        double c0 = cpu_seconds();
-        for (std::int64_t s = 0; s < plan.steps; ++s) scene.step(dt);
-        const double tc = t.seconds();
-        coupled_cpu.push_back(per_step(cpu_seconds() - c0));
-        scene.coupler().set_phase_times(nullptr);
-        loop_s += tc;
-        coupled.push_back(per_step(tc));
-
+    const bench::InterleavedTimes times = bench::interleave(
+        plan.rounds, plan.steps,
+        [&](std::int64_t n) {
+            scene.coupler().set_phase_times(&phases);
+            for (std::int64_t s = 0; s < n; ++s) scene.step(dt);
+            scene.coupler().set_phase_times(nullptr);
+        },
         // the domains alone, on copies of their present state (the scene's own run
         // goes on undisturbed: stepping the scene's domains apart would let the layer
         // move under walls that the DEM does not see move, and the block would bounce)
-        {
+        [&](std::int64_t n) {
             Grains d = dem;
-            t.restart();
-            c0 = cpu_seconds();
-            for (std::int64_t s = 0; s < plan.steps; ++s) {
+            for (std::int64_t s = 0; s < n; ++s) {
                 d.compute_forces();
                 d.integrate(dt);
             }
-            dem_alone.push_back(per_step(t.seconds()));
-            dem_cpu.push_back(per_step(cpu_seconds() - c0));
             bench::do_not_optimize(d.unbalanced_force_ratio());
-        }
-        {
+        },
+        [&](std::int64_t n) {
             Soil f = soil;
-            t.restart();
-            c0 = cpu_seconds();
-            for (std::int64_t s = 0; s < plan.steps; ++s) f.step(dt);
-            fdm_alone.push_back(per_step(t.seconds()));
-            fdm_cpu.push_back(per_step(cpu_seconds() - c0));
+            for (std::int64_t s = 0; s < n; ++s) f.step(dt);
             bench::do_not_optimize(f.unbalanced_force_ratio());
-        }
-    }
+        });
+    const double loop_s = times.coupled_total_s;
     // the run ends on a coupled step, so the last exchange is the current load
     scene.step(dt);
     const ExchangeRecord& rec = scene.coupler().last_exchange();
     const double received = -rec.continuum_impulse.y() / rec.dt;
     const double weight = blk.mass * g;
 
-    const double c = median(coupled), d = median(dem_alone), f = median(fdm_alone);
+    const double c = bench::median(times.coupled), d = bench::median(times.discrete), f = bench::median(times.continuum);
     const double total = phases.total();
     const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
     // a quick run is its own family, so that its lines never mix with a full run's
@@ -200,10 +174,10 @@ void run_case(int threads, const Plan& plan) {
         .add("dem_alone_step_s", d)
         .add("fdm_alone_step_s", f)
         .add("overhead_ratio", c / (d + f))
-        .add("coupled_cpu_step_s", median(coupled_cpu))
-        .add("dem_alone_cpu_step_s", median(dem_cpu))
-        .add("fdm_alone_cpu_step_s", median(fdm_cpu))
-        .add("overhead_ratio_cpu", median(coupled_cpu) / (median(dem_cpu) + median(fdm_cpu)))
+        .add("coupled_cpu_step_s", bench::median(times.coupled_cpu))
+        .add("dem_alone_cpu_step_s", bench::median(times.discrete_cpu))
+        .add("fdm_alone_cpu_step_s", bench::median(times.continuum_cpu))
+        .add("overhead_ratio_cpu", times.overhead_ratio_cpu())
         .add("interface_share", phases.interface() / total)
         .add("stable_share", phases.stable_step / total)
         .add("discrete_share", phases.discrete / total)
@@ -213,8 +187,8 @@ void run_case(int threads, const Plan& plan) {
         .add("loads_step_s", phases.loads / static_cast<double>(phases.steps))
         .add("coupling_step_s", phases.coupling / static_cast<double>(phases.steps))
         .add("stable_step_s", phases.stable_step / static_cast<double>(phases.steps))
-        .add("coupled_step_min_s", *std::min_element(coupled.begin(), coupled.end()))
-        .add("coupled_step_max_s", *std::max_element(coupled.begin(), coupled.end()))
+        .add("coupled_step_min_s", *std::min_element(times.coupled.begin(), times.coupled.end()))
+        .add("coupled_step_max_s", *std::max_element(times.coupled.begin(), times.coupled.end()))
         .add("received_over_weight", received / weight)
         .add("dem_ratio", dem.unbalanced_force_ratio())
         .add("omp_wait_policy", wait_policy ? wait_policy : "default")
@@ -224,7 +198,7 @@ void run_case(int threads, const Plan& plan) {
                 "{:.4g} ms/step, overhead ratio {:.4f} (processor time {:.4f}); interface share {:.4f}, stable-step "
                 "share {:.4f}; received / weight {:.6f}\n",
                 threads, discs, zones, 1e3 * c, 1e3 * d, 1e3 * f, c / (d + f),
-                median(coupled_cpu) / (median(dem_cpu) + median(fdm_cpu)), phases.interface() / total,
+                times.overhead_ratio_cpu(), phases.interface() / total,
                 phases.stable_step / total, received / weight);
 }
 

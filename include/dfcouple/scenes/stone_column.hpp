@@ -123,6 +123,9 @@ struct StoneColumnSpec {
     int pebbles_per_grain = 3;
     OuterBoundary outer_boundary = OuterBoundary::rigid_wall;
     GrainKind grains = GrainKind::clumps;  ///< how a group of pebbles is held together
+    /// DEM steps per coupled (clay) step, the coupler's impulse splitting
+    /// (couple/coupler.hpp; its stable window, couple/stable_step.hpp); 1: one common step.
+    int substeps = 1;
 
     void validate() const {
         require_positive("StoneColumnSpec.column_diameter", column_diameter);
@@ -170,6 +173,8 @@ struct StoneColumnSpec {
             fail_input("StoneColumnSpec.pebbles_per_grain", pebbles_per_grain,
                        fmt::format("must be 2 or 3 for {} grains (single discs have nothing to bond)",
                                    grain_kind_name(grains)));
+        if (substeps < 1 || substeps > 64)
+            fail_input("StoneColumnSpec.substeps", substeps, "must lie in [1, 64]");
         if (grains == GrainKind::breakable)
             require_positive("StoneColumnSpec.bond_strength", bond_strength);
         else if (bond_strength != 0)
@@ -450,7 +455,7 @@ public:
 
 private:
     static constexpr std::string_view state_section = "StoneColumn";
-    static constexpr std::uint32_t state_version = 2;  // 2: the spec has bond_strength and grains
+    static constexpr std::uint32_t state_version = 3;  // 2: the spec has bond_strength and grains; 3: substeps
 
     /// Bonded grains are meant to hold: a broken bond stops the run (breakable ones count).
     void require_bonds_intact() const {
@@ -481,6 +486,9 @@ private:
             fail_input("StoneColumnSpec.grains", grain_kind_name(spec_.grains),
                        fmt::format("differs from the restart file '{}', written with {}", path.string(),
                                    grain_kind_name(f.grains)));
+        if (f.substeps != spec_.substeps)
+            fail_input("StoneColumnSpec.substeps", spec_.substeps,
+                       fmt::format("differs from the restart file '{}', written with {}", path.string(), f.substeps));
         if (f.outer_boundary != spec_.outer_boundary)
             fail_input("StoneColumnSpec.outer_boundary", static_cast<int>(spec_.outer_boundary),
                        fmt::format("differs from the restart file '{}', written with {}", path.string(),
@@ -520,7 +528,7 @@ private:
         Grains grains(pc.particle, o);
         grains.set_wall_contact_params(pc.wall);
         return SceneType(std::move(clay), std::move(grains), Slice{s.slice_thickness}, ShapeFunctionSplit{},
-                         SceneOptions{.coupler = {}, .safety = s.safety});
+                         SceneOptions{.coupler = {.substeps = s.substeps}, .safety = s.safety});
     }
 
     void set_platen(real y, real v) {
