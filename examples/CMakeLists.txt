@@ -41,7 +41,8 @@ if(DFCOUPLE_BUILD_TESTS AND TARGET dfcouple_stone_column)
       "bond_strength|--grains,breakable,--bond-strength,0|--bond-strength = 0: must be finite and > 0"
       "bond_strength_inf|--grains,breakable,--bond-strength,inf|--bond-strength = inf: must be finite and > 0"
       "bond_strength_missing|--grains,breakable|--bond-strength = [(]none[)]: must be given with --grains breakable"
-      "bond_strength_unused|--grains,bonded,--bond-strength,50|--bond-strength = 50: is used with --grains breakable only")
+      "bond_strength_unused|--grains,bonded,--bond-strength,50|--bond-strength = 50: is used with --grains breakable only"
+      "substeps|--substeps,0|StoneColumnSpec.substeps = 0: must lie in [[]1, 64[]]")
   foreach(entry IN LISTS _sc_bad)
     string(REPLACE "|" ";" entry "${entry}")
     list(GET entry 0 name)

@@ -328,6 +328,8 @@ int main(int argc, char** argv) try {
         "forces");
     app.add_option("--porosity", s.porosity, "installed column porosity (2D)")->capture_default_str();
     app.add_option("--safety", s.safety, "time step as a fraction of the coupled stable window")->capture_default_str();
+    app.add_option("--substeps", s.substeps, "DEM steps per coupled step (1-64; the FDM steps once a window)")
+        ->capture_default_str();
     app.add_option("--threads", opt.threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")->capture_default_str();
     app.add_option("--out", opt.out, "output folder (one subfolder per diameter)")->capture_default_str();
     app.add_option("--checkpoint-every", opt.checkpoint_every,
