@@ -32,8 +32,13 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <utility>
 #include <vector>
+
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -190,6 +195,8 @@ private:
                              std::size_t c1, const ForceSink& K, EnergyAccounts& E) noexcept {
         if (P.discs) {
             const bool extras = s.timing || s.books;
+            if constexpr (frame_law<Law>)
+                if (!K.S && !extras) return lanes<Banded>(P, C, s, c0, c1, K);
             if (K.S)
                 return extras ? discs<true, true, Banded>(P, C, s, c0, c1, K, E)
                               : discs<true, false, Banded>(P, C, s, c0, c1, K, E);
@@ -341,6 +348,159 @@ private:
                     S[bi].add(kn, ks, n, si * n, 2);
                     (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -sj * n, 2);
                 }
+                FL[q] = touching_bit;
+                set_shear_force<Law>(c, cf.shear);
+            }
+        }
+        return crossed;
+    }
+
+    /// sqrt of v[0, n) in place: four lanes at a time with AVX (correctly rounded, as
+    /// std::sqrt, which the vectorizer does not take while sqrt may set errno).
+    static void sqrt_lanes(real* v, std::size_t n) noexcept {
+        std::size_t k = 0;
+#if defined(__AVX__)
+        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(v + k, _mm256_sqrt_pd(_mm256_loadu_pd(v + k)));
+#endif
+        for (; k < n; ++k) v[k] = std::sqrt(v[k]);
+    }
+
+    /// The disc pass of discs() for a law with force_in_frame, without the stiffness sums
+    /// and the extras (the common pass): blocks of candidates sifted as there; the
+    /// touching ones' data gathered into arrays of one field each (structure of arrays),
+    /// their contact frames computed over those arrays by the compiler's vectorizer (the
+    /// square roots four at a time, sqrt_lanes), then the law and the sums contact by
+    /// contact. The same operations as discs() per contact; the vectorized dot products
+    /// may contract to fused multiply-adds where discs()' do not (rounding only).
+    template <bool Banded>
+    [[gnu::noinline]] static std::size_t lanes(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s,
+                                               std::size_t c0, std::size_t c1, const ForceSink& sink) noexcept {
+        const ForceSink out = sink;  // by value, as in discs()
+        const Vec2* X = P.bodies.x.data();
+        const real* R = P.bodies.radius.data();
+        const Vec2* V = P.bodies.v.data();
+        const real* W = P.bodies.omega.data();
+        const Kick* K = P.kick.data();
+        const real* M = P.bodies.mass.data();
+        const Displacements D = P.displacements();
+        Pair* PC = C.pairs.data();
+        std::uint8_t* FL = C.flags.data();
+        const law_params law = *s.law;
+        const real dt = P.last_dt, scale = D.scale;
+        std::size_t crossed = no_pair;
+        constexpr std::size_t block = 64;
+        std::uint8_t hit[block];
+        // the touching pairs of a block, one array per field: inputs (d, r, the relative
+        // velocity at the pass and the spins with their kicks, the displacements, masses)
+        alignas(64) real dx[block], dy[block], ri[block], rj[block], dvx[block], dvy[block], wi[block], wj[block];
+        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], dist[block];
+        // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
+        alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
+        alignas(64) real un[block], us[block], me[block], re[block];
+        alignas(64) std::int64_t through[block];
+        index_t ib[block], jb[block];
+        for (std::size_t q0 = c0; q0 < c1; q0 += block) {
+            const std::size_t q1 = std::min(c1, q0 + block);
+            std::size_t nh = 0;
+            // the sift also keeps each candidate's d, |d|^2, radii and bodies at the next
+            // free place (a miss is overwritten by the next candidate: no branch)
+            for (std::size_t q = q0; q < q1; ++q) {
+                const Pair& c = PC[q];
+                const index_t i = c.i, j = c.j;
+                const Vec2 d = X[j] - X[i];
+                const real a = R[i], b = R[j];
+                const real reach = a + b;
+                const real d2 = d.squaredNorm();
+                const std::uint8_t flags = FL[q];
+                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
+                hit[nh] = static_cast<std::uint8_t>(q - q0);
+                ib[nh] = i;
+                jb[nh] = j;
+                dx[nh] = d.x();
+                dy[nh] = d.y();
+                dist[nh] = d2;
+                ri[nh] = a;
+                rj[nh] = b;
+                nh += touch;
+                if (unsigned(flags & touching_bit) > touch) [[unlikely]]
+                    open(P, s, PC[q], FL[q], d, d2, sink);
+            }
+            // gather the rest
+            const auto gather = [&](auto velocities) {
+                for (std::size_t h = 0; h < nh; ++h) {
+                    const index_t bi = ib[h], bj = jb[h];
+                    const Vec2 dV = V[bj] - V[bi];
+                    const Vec2 dv = dV + (K[bj].v() - K[bi].v());
+                    dvx[h] = dv.x();
+                    dvy[h] = dv.y();
+                    const real wbi = W[bi], wbj = W[bj];
+                    wi[h] = wbi + K[bi].w;
+                    wj[h] = wbj + K[bj].w;
+                    if constexpr (velocities) {
+                        ux[h] = dV.x();
+                        uy[h] = dV.y();
+                        ti[h] = wbi;
+                        tj[h] = wbj;
+                    } else {
+                        const Vec2 du = D.du[bj] - D.du[bi];
+                        ux[h] = du.x();
+                        uy[h] = du.y();
+                        ti[h] = D.dth[bi];
+                        tj[h] = D.dth[bj];
+                    }
+                    mi[h] = M[bi];
+                    mj[h] = M[bj];
+                }
+            };
+            if (D.velocities)
+                gather(std::true_type{});
+            else
+                gather(std::false_type{});
+            sqrt_lanes(dist, nh);
+            // the frames, vectorized
+            for (std::size_t h = 0; h < nh; ++h) {
+                const real r = dist[h];
+                // two coincident centres: the normal is +x from the pair's first disc
+                const bool apart = r > 0;
+                const real n0 = apart ? dx[h] / r : real(1), n1 = apart ? dy[h] / r : real(0);
+                const real reach = ri[h] + rj[h];
+                const real o = reach - r;
+                const real a = ri[h] - 0.5 * o, b = rj[h] - 0.5 * o;
+                // t = perp(n) = (-n1, n0)
+                nx[h] = n0;
+                ny[h] = n1;
+                ov[h] = o;
+                si[h] = a;
+                sj[h] = b;
+                vn[h] = dvx[h] * n0 + dvy[h] * n1;
+                vs[h] = (dvy[h] * n0 - dvx[h] * n1) - (wj[h] * b + wi[h] * a);
+                un[h] = scale * (ux[h] * n0 + uy[h] * n1);
+                us[h] = scale * ((uy[h] * n0 - ux[h] * n1) - (tj[h] * b + ti[h] * a));
+                me[h] = mi[h] * mj[h] / (mi[h] + mj[h]);
+                re[h] = ri[h] * rj[h] / reach;
+                // passed through each other: d against the last pass's d - scale du
+                through[h] = dx[h] * (dx[h] - scale * ux[h]) + dy[h] * (dy[h] - scale * uy[h]) < 0;
+            }
+            // the law and the sums, in list order
+            for (std::size_t h = 0; h < nh; ++h) {
+                const std::size_t q = q0 + hit[h];
+                Pair& c = PC[q];
+                if (through[h]) [[unlikely]]
+                    crossed = std::min(crossed, q);
+                ContactFrame fr;
+                fr.overlap = ov[h];
+                fr.normal = Vec2(nx[h], ny[h]);
+                fr.normal_velocity = vn[h];
+                fr.shear_velocity = vs[h];
+                fr.normal_displacement = un[h];
+                fr.shear_displacement = us[h];
+                fr.mass = me[h];
+                fr.radius = re[h];
+                fr.dt = dt;
+                const ContactForce cf = Law::force_in_frame(law, c.s, fr);
+                const Vec2 f = cf.force;
+                const real cn = nx[h] * f.y() - ny[h] * f.x();
+                out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
                 FL[q] = touching_bit;
                 set_shear_force<Law>(c, cf.shear);
             }

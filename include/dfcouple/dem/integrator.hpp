@@ -70,6 +70,17 @@ public:
                 const Pointers hp = h;  // local copies: they stay in registers
                 const real h_dt = dt;
                 const bool with_books = books, all_discs = discs;
+                // the common case, vectorized: a fault found in the chunk sends it through
+                // advance() again, which finds the first faulty body (nothing is swapped in
+                // then, so the stores of the bodies after it do not matter)
+                if constexpr (!Damping::enabled)
+                    if (all_discs && !hp.duo && !hp.px && hp.at_build) {
+                        real m2 = s.moved2;
+                        if (plain_discs(hp, b0, b1, h_dt, m2)) {
+                            s.moved2 = m2;
+                            return;
+                        }
+                    }
                 for (std::size_t b = b0; b < b1; ++b) {
                     const int c = advance(P, hp, damp, with_books, b, h_dt, all_discs, s.damping, s.moved2);
                     if (c != 0) {
@@ -168,6 +179,67 @@ private:
     std::vector<Vec2> x_, v_, px_, du_;
     std::vector<real> omega_, theta_, dth_;
     std::vector<Kick> kick_;
+
+    /// advance() for bodies [b0, b1) that are discs, without damping, with no
+    /// displacements to store and the build positions known, as one loop the compiler
+    /// vectorizes (the components one by one: no Eigen packets in the loop). The same
+    /// operations per body as advance(). False when some body is at fault (d2 then
+    /// unchanged): advance() is to find it.
+    static bool plain_discs(const Pointers& h, std::size_t b0, std::size_t b1, real dt, real& d2) noexcept {
+        // the Vec2 arrays as arrays of doubles (x, y, x, y, ...: Eigen's layout)
+        return plain_discs(reinterpret_cast<const real*>(h.force), reinterpret_cast<const real*>(h.inverse),
+                           reinterpret_cast<const real*>(h.v), reinterpret_cast<const real*>(h.x),
+                           reinterpret_cast<real*>(h.vo), reinterpret_cast<real*>(h.xo), h.torque, h.omega, h.theta,
+                           h.radius, h.omegao, h.thetao, h.kick, h.at_build, b0, b1, dt, d2);
+    }
+    /// The same over the arrays, all distinct (restrict: else the vectorizer's run-time
+    /// alias checks are too many).
+    static bool plain_discs(const real* __restrict F, const real* __restrict I, const real* __restrict V,
+                            const real* __restrict X, real* __restrict VO, real* __restrict XO,
+                            const real* __restrict T, const real* __restrict Wo, const real* __restrict Th,
+                            const real* __restrict R, real* __restrict WO, real* __restrict TO, Kick* __restrict KO,
+                            const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
+                            real& d2) noexcept {
+        const real half = 0.5 * dt;
+        real m2 = d2;
+        unsigned bad = 0;
+        // in blocks: the largest displacement is taken after each (a max is no reduction
+        // the vectorizer takes without -ffinite-math-only)
+        constexpr std::size_t block = 64;
+        alignas(64) real e2s[block];
+        for (std::size_t c0 = b0; c0 < b1; c0 += block) {
+            const std::size_t c1 = std::min(b1, c0 + block);
+            for (std::size_t b = c0; b < c1; ++b) {
+                const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
+                const real alpha = I[2 * b + 1] * T[b];
+                const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
+                const real w = Wo[b] + dt * alpha;
+                VO[2 * b] = vx;
+                VO[2 * b + 1] = vy;
+                WO[b] = w;
+                KO[b].vx = static_cast<float>(half * ax);
+                KO[b].vy = static_cast<float>(half * ay);
+                KO[b].w = static_cast<float>(half * alpha);
+                const real dx = dt * vx, dy = dt * vy;
+                const real x = X[2 * b] + dx, y = X[2 * b + 1] + dy;
+                const real th = Th[b] + dt * w;
+                XO[2 * b] = x;
+                XO[2 * b + 1] = y;
+                TO[b] = th;
+                // advance()'s two tests: a non-finite sum (NaN fails the comparison), a
+                // move longer than the radius
+                const real sum = x + y + vx + vy + w + th;
+                bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
+                       unsigned(dx * dx + dy * dy > R[b] * R[b]);
+                const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
+                e2s[b - c0] = ex * ex + ey * ey;
+            }
+            for (std::size_t k = 0; k < c1 - c0; ++k) m2 = std::max(m2, e2s[k]);
+        }
+        if (bad) return false;
+        d2 = m2;
+        return true;
+    }
 
     /// Advances body b by dt into the update's arrays; 0, or 1 for a non-finite state, 2
     /// for a move longer than its radius (the body's pebbles are then not updated). ed: damping work; d2: the largest
