@@ -9,6 +9,8 @@
 // centre (the arms lie along the normal, the frame comes straight from the bodies), and
 // the general one over pebbles of any bodies (clumps). Both act through
 // ForceSink::contact_moments; tests/[dem][paths] checks them against each other.
+// The fast one's common case (a law with force_in_frame, no stiffness sums, no extras)
+// computes the touching pairs' frames over arrays of one field each, vectorized (lanes()).
 //
 // Threads (OpenMP, when built with it; core/parallel.hpp's parallel::team): the contact
 // list is cut into one fixed chunk per thread where the first body changes; each thread
