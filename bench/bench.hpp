@@ -367,6 +367,20 @@ struct InterleavedTimes {
     }
 };
 
+/// The overhead fields of a result line from t: the three medians per step (wall clock
+/// and processor) and both ratios (docs/bench.md, "The coupled block bench").
+inline JsonLine& add_overhead(JsonLine& j, const InterleavedTimes& t) {
+    j.add("coupled_step_s", median(t.coupled))
+        .add("dem_alone_step_s", median(t.discrete))
+        .add("fdm_alone_step_s", median(t.continuum))
+        .add("overhead_ratio", t.overhead_ratio())
+        .add("coupled_cpu_step_s", median(t.coupled_cpu))
+        .add("dem_alone_cpu_step_s", median(t.discrete_cpu))
+        .add("fdm_alone_cpu_step_s", median(t.continuum_cpu))
+        .add("overhead_ratio_cpu", t.overhead_ratio_cpu());
+    return j;
+}
+
 /// The coupled step against the two domains alone, timed in `rounds` interleaved rounds
 /// (the machine's speed drifts, so every round has all three; take the medians). Each
 /// callable runs `steps` steps when called with `steps`: `coupled` on the live scene,
