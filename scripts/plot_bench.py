@@ -129,6 +129,13 @@ TIME_KEY = "loop_s"  # the cost of a setting on every error chart and front: its
 WITHIN = 0.01        # "within 1 %": error <= 0.01
 
 
+# Benches whose "error" is not a setting's accuracy against its cost: minimal_set's is the
+# difference between the full and the minimal policy set (an identity check), stability's
+# the locking of a discretization (plot_stability.py draws it). They get no error chart
+# and no front.
+NO_FRONT = {"minimal_set", "stability"}
+
+
 def pareto_group(bench, rec):
     """The scene a line's error belongs to: a front only compares settings of one scene
     with one error measure. A line's "scene" field when it has one; else the coupler's
@@ -197,7 +204,7 @@ def plot_error(bench, records, out_dir, labels):
     """<bench>_error_vs_time.png: error against loop_s, log-log, one panel per scene
     (pareto_group); each panel's Pareto front as a step line through its points, the
     other points faded, the cheapest setting within 1 % starred."""
-    pts_all = error_points(records)
+    pts_all = error_points(records) if bench not in NO_FRONT else []
     if not pts_all:
         return None
     for t, e, r in pts_all:
@@ -299,7 +306,7 @@ def write_pareto(benches, path):
             print(f"plot_bench.py: {path}: unreadable ({e}); rewritten", file=sys.stderr)
             merged = OrderedDict()
     for bench, records in benches.items():
-        s = pareto_summary(bench, records)
+        s = pareto_summary(bench, records) if bench not in NO_FRONT else None
         if s:
             merged[bench] = s
         else:
