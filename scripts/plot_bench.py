@@ -70,8 +70,9 @@ def load(paths):
                     rec = json.loads(line)
                 except json.JSONDecodeError as e:
                     sys.exit(f"plot_bench.py: {path}:{lineno}: not JSON: {e}")
-                if isinstance(rec, dict) and "bench" not in rec and rec and all(k.startswith("ratio_vs_") for k in rec):
-                    continue  # a summary line such as dem_dense's last {"ratio_vs_lammps_40k": R}
+                if (isinstance(rec, dict) and "bench" not in rec and any(k.startswith("ratio_vs_") for k in rec)
+                        and all(k.startswith("ratio_vs_") or k == "quick" for k in rec)):
+                    continue  # a summary line such as dem_dense's last {"ratio_vs_lammps_40k": R}, "quick" in a quick set
                 if not isinstance(rec, dict) or not isinstance(rec.get("bench"), str):
                     sys.exit(f'plot_bench.py: {path}:{lineno}: not an object with a "bench" string')
                 benches.setdefault(rec["bench"], []).append(rec)
