@@ -341,7 +341,7 @@ TEST_CASE("fdm materials: save and restore keep the materials; the run continues
     };
     MC a = make();
     a.assign_material([](const Vec2& c) { return c.x() < 1.0; }, a.add_material(strong, 2200));  // a stiff column
-    a.initialize_state([](std::size_t, const Vec2& c) { return fdm::MohrCoulomb::state{0, 1e-3 * c.y()}; });
+    a.initialize_state([](std::size_t, const Vec2& c) { return fdm::MohrCoulomb::state{.flags = 0, .plastic_shear = 1e-3 * c.y()}; });
     for (int k = 0; k < 300; ++k) a.step(a.critical_dt());
     const auto file = scratch("materials_state.bin");
     a.save(file);

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,10 @@
 #include "dfcouple/core/type_name.hpp"
 #include "dfcouple/couple/coupler.hpp"
 #include "dfcouple/couple/interface.hpp"
+#include "dfcouple/dem/bond_list.hpp"
+#include "dfcouple/dem/bonded_contact.hpp"
 #include "dfcouple/dem/domain.hpp"
+#include "dfcouple/dem/hertz_mindlin.hpp"
 #include "dfcouple/dem/viscous_hooke.hpp"
 #include "dfcouple/fdm/domain.hpp"
 #include "dfcouple/fdm/grid_generator.hpp"
@@ -166,6 +170,51 @@ TEST_CASE("state file: sections round-trip and a forged count or a short file is
     write_bytes(out_dir("state") / "trailing.bin", good + "x");
     CHECK_THAT(message_of<io_error>([&] { read_all(out_dir("state") / "trailing.bin"); }),
                Catch::Contains("1 bytes of trailing data"));
+}
+
+TEST_CASE("state file: a stored record's bytes are all its members' (no padding reaches the file)", "[io][state]") {
+    // Padding holds whatever the memory held: two saves of one state would differ (a
+    // wall pair's 6 trailing bytes did, between a restored run and its twin). Every
+    // record stored raw names its spare bytes instead (GCC can tell; clang cannot).
+    if constexpr (detail::padding_detectable) {
+        CHECK_FALSE(detail::has_padding<dem::WallPair<LinearContact>>());
+        CHECK_FALSE(detail::has_padding<dem::WallPair<dem::HertzMindlin>>());
+        CHECK_FALSE(detail::has_padding<dem::WallPair<dem::BondedContact<>>>());
+        CHECK_FALSE(detail::has_padding<dem::PairContact<dem::BondedContact<>>>());
+        CHECK_FALSE(detail::has_padding<dem::PairContact<dem::ViscousHooke>>());
+        CHECK_FALSE(detail::has_padding<dem::Bond>());
+        CHECK_FALSE(detail::has_padding<fdm::MohrCoulomb::state>());
+        CHECK_FALSE(detail::has_padding<fdm::Quad>());
+        CHECK_FALSE(detail::has_padding<dem::EnergyAccounts>());
+        // and a padded one is refused at its first write, naming it
+        struct Padded {
+            double x = 1;
+            char c = 2;
+        };
+        REQUIRE(detail::has_padding<Padded>());
+        StateWriter w(out_dir("state") / "padded.bin");
+        w.begin_section("padded");
+        CHECK_THROWS_WITH(w.value(Padded{}), Catch::Contains("has padding") && Catch::Contains("Padded"));
+        CHECK_THROWS_AS(w.vector(std::vector<Padded>(2)), state_error);
+    }
+    // an empty policy's one byte is written as 0, whatever its memory holds
+    const auto file = out_dir("state") / "empty.bin";
+    {
+        alignas(damping::None) unsigned char raw[sizeof(damping::None)];
+        std::memset(raw, 0xab, sizeof raw);
+        const auto* none = ::new (raw) damping::None;
+        StateWriter w(file);
+        w.begin_section("empty");
+        w.value(*none);
+        w.vector(std::vector<fdm::Elastic::state>(3));
+        w.end_section();
+        w.close();
+    }
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    REQUIRE(bytes.size() > 12);
+    const std::string tail = bytes.substr(bytes.size() - 12);  // the None byte, the count (3), 3 zero bytes
+    CHECK(tail == std::string("\0\x03\0\0\0\0\0\0\0\0\0\0", 12));
 }
 
 TEST_CASE("state file: a DEM state of another contact law is refused naming both types", "[io][state]") {

@@ -16,6 +16,10 @@
 // (expect_types) so that a state of other types is refused naming both. The values
 // are written as raw bytes: a restored run continues bit-identically on the same
 // build; the file is not portable between architectures (byte order, padding).
+// A value's bytes must all be its members': a struct with padding would write whatever
+// the padding holds, so two saves of one state could differ. Such a struct names its
+// spare bytes (zero-initialised members); GCC builds refuse a padded type at its first
+// write (detail::has_padding), which every state test of the gcc stage exercises.
 #include <cerrno>
 #include <cstddef>
 #include <cstdint>
@@ -32,6 +36,7 @@
 #include <fmt/format.h>
 
 #include "dfcouple/core/error.hpp"
+#include "dfcouple/core/type_name.hpp"
 
 namespace dfcouple {
 
@@ -40,6 +45,30 @@ namespace dfcouple {
 template <class T>
 concept raw_storable = std::is_trivially_copyable_v<T> ||
                        (std::is_trivially_destructible_v<T> && std::is_standard_layout_v<T> && !std::is_pointer_v<T>);
+
+namespace detail {
+/// Whether this compiler can tell a type's padding (has_padding below).
+#if defined(__GNUC__) && !defined(__clang__)
+inline constexpr bool padding_detectable = true;
+#else
+inline constexpr bool padding_detectable = false;
+#endif
+/// Whether T has bytes that are no member's (GCC: __builtin_clear_padding clears exactly
+/// those, in a trivially copyable type; otherwise it cannot tell and answers false).
+template <class T>
+[[nodiscard]] bool has_padding() noexcept {
+#if defined(__GNUC__) && !defined(__clang__)
+    if constexpr (std::is_trivially_copyable_v<T> && !std::is_empty_v<T>) {  // padding_detectable
+        alignas(T) unsigned char b[sizeof(T)];
+        std::memset(b, 0xff, sizeof b);
+        __builtin_clear_padding(reinterpret_cast<T*>(b));
+        for (const unsigned char c : b)
+            if (c != 0xff) return true;
+    }
+#endif
+    return false;
+}
+}  // namespace detail
 
 /// One recorded policy type of a section: its role ("contact law") and its name.
 struct StateType {
@@ -95,14 +124,22 @@ public:
     template <class T>
         requires raw_storable<T>
     void value(const T& v) {
-        put(&v, sizeof(T));
+        require_no_padding<T>();
+        if constexpr (std::is_empty_v<T>)
+            put_zeros(sizeof(T));  // an empty policy's one byte holds nothing
+        else
+            put(&v, sizeof(T));
     }
     template <class T>
         requires raw_storable<T>
     void vector(const std::vector<T>& v) {
+        require_no_padding<T>();
         pending_.push_back(buf_.size());
         value(static_cast<std::uint64_t>(v.size()));
-        if (!v.empty()) put(v.data(), v.size() * sizeof(T));
+        if constexpr (std::is_empty_v<T>)
+            put_zeros(v.size() * sizeof(T));
+        else if (!v.empty())
+            put(v.data(), v.size() * sizeof(T));
     }
     /// The number of entries that follow, each at least `min_bytes` long (see StateReader::count).
     void count(std::size_t n, std::size_t /*min_bytes*/) {
@@ -154,6 +191,20 @@ public:
     [[nodiscard]] const std::vector<std::uint64_t>& count_offsets() const noexcept { return counts_; }
 
 private:
+    /// A padded type is a defect of its declaration (see the top of this file).
+    template <class T>
+    static void require_no_padding() {
+        static const bool padded = detail::has_padding<T>();
+        if (padded)
+            throw state_error(fmt::format("dfcouple: a state file cannot store {} as raw bytes: it has padding "
+                                          "(bytes no member owns); name the spare bytes as zeroed members",
+                                          type_name<T>()));
+    }
+    void put_zeros(std::size_t n) {
+        if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': a value written outside a section",
+                                                  path_.string()));
+        buf_.insert(buf_.end(), n, '\0');
+    }
     void put(const void* p, std::size_t n) {
         if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': a value written outside a section",
                                                   path_.string()));

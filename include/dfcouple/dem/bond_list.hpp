@@ -49,6 +49,7 @@ struct BondInfo {
 struct Bond {
     index_t i = 0, j = 0;     ///< pebbles, i < j
     index_t pair = no_pair;   ///< its entry in the contact list, or no_pair when not a candidate
+    std::uint32_t spare = 0;  ///< zero: the padding named, so a state file's bytes are the state's
     real kn = 0, ks = 0;      ///< resolved stiffnesses (N/m)
     real normal_strength = 0, shear_strength = 0;
     real fn = 0, fs = 0;      ///< forces of the last pass

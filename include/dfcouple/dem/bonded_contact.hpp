@@ -54,6 +54,7 @@ struct BondedContact {
     struct state {
         typename Base::state base{};
         BondStatus bond = BondStatus::bonded;
+        unsigned char spare[alignof(typename Base::state) - 1] = {};  ///< zero: the padding named (core/state.hpp)
     };
 
     static void validate(const params& p) {

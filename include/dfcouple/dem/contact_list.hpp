@@ -51,6 +51,7 @@ struct WallPair {
     [[no_unique_address]] shear_slot<Law> fs{};
     bool touching = false;
     signed char side = 0;  ///< side of the wall's line the pebble centre was on at the last pass (0: unknown)
+    std::uint8_t spare[sizeof(real) - 2] = {};  ///< zero: the padding named, so a state file's bytes are the state's
 };
 
 template <class Law>

@@ -276,6 +276,8 @@ private:
             check_state(c, name, k, s.base);
             const auto bond = static_cast<unsigned>(s.bond);
             if (bond > 1) c.fail(fmt::format("{}[{}] bond status", name, k), bond, "must be 0 (bonded) or 1 (broken)");
+            for (const unsigned char b : s.spare)
+                if (b != 0) c.fail(fmt::format("{}[{}] spare byte", name, k), unsigned{b}, "must be 0");
         } else if constexpr (requires { real(s.shear); }) {
             c.finite(fmt::format("{} shear force", name), k, s.shear);
         }
@@ -318,6 +320,8 @@ private:
             std::memcpy(&touching, &w.touching, 1);
             if (touching > 1) c.fail(fmt::format("wall pair touching[{}]", q), unsigned{touching}, "must be 0 or 1");
             if (w.side < -1 || w.side > 1) c.fail(fmt::format("wall pair side[{}]", q), int{w.side}, "must be -1, 0 or 1");
+            for (const std::uint8_t b : w.spare)
+                if (b != 0) c.fail(fmt::format("wall pair spare byte[{}]", q), unsigned{b}, "must be 0");
             c.finite("wall pair overlap", q, w.overlap);
             c.finite("wall pair normal force", q, w.fn);
             check_state(c, "wall pair", q, w.s);
@@ -348,6 +352,7 @@ private:
             const Bond& b = bonds[k];
             c.index("bond pebble j", k, b.j, np);
             if (b.i >= b.j) c.fail(fmt::format("bond pebble i[{}]", k), b.i, fmt::format("must be < pebble j {}", b.j));
+            if (b.spare != 0) c.fail(fmt::format("bond spare[{}]", k), b.spare, "must be 0");
             if (P.pbody(b.i) == P.pbody(b.j))
                 c.fail(fmt::format("bond[{}]", k), fmt::format("({}, {})", b.i, b.j), "must join pebbles of two bodies");
             if (k > 0 && !(pair_key(bonds[k - 1].i, bonds[k - 1].j) < pair_key(b.i, b.j)))

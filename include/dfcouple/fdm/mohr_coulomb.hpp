@@ -104,6 +104,7 @@ struct MohrCoulomb {
 
     struct state {
         std::uint8_t flags = 0;
+        std::uint8_t spare[7] = {};  ///< zero: the padding named, so a state file's bytes are the state's
         /// Accumulated plastic shear strain (FLAC's measure): the sum over the shear
         /// returns of sqrt(1/2 sum_i (de_i^p - de_m^p)^2), de_m^p = (sum_i de_i^p) / 3.
         real plastic_shear = 0;

@@ -225,6 +225,10 @@ private:
             if (!(std::isfinite(s.plastic_shear) && s.plastic_shear >= 0))
                 fail(path, fmt::format("plastic shear strain of zone {} triangle {}", k / 4, k % 4), s.plastic_shear,
                      "must be finite and >= 0");
+        if constexpr (requires { s.spare[0]; })
+            for (const auto b : s.spare)
+                if (b != 0)
+                    fail(path, fmt::format("spare byte of zone {} triangle {}", k / 4, k % 4), unsigned(b), "must be 0");
         (void)path;
         (void)k;
         (void)s;
