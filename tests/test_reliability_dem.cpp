@@ -176,6 +176,35 @@ TEST_CASE("a step whose update fails (a body moves too far) moves no body", "[de
     CHECK(first_difference(state_bytes(d, "moved_d.state"), state_bytes(copy, "moved_twin.state")) == std::string::npos);
 }
 
+TEST_CASE("the common body update holds no second set of arrays, and one that needs it gives it back",
+          "[dem][reliability]") {
+    // discs, no damping, one step per pass: the update is tested first and then written in
+    // place; two integrations without a pass store displacements and go through copies
+    Domain<> d = pile();
+    const double dt = 0.2 * d.critical_dt();
+    const std::size_t n = d.body_count(), builds = d.neighbour_builds();
+    const std::size_t held = d.memory_bytes();
+    d.step(dt);
+    CHECK(d.memory_bytes() == held);
+    // a refused update (a body sent three radii) keeps nothing either
+    Domain<> copy = d;
+    d.set_velocity(30, Vec2(0, 3 * R / dt));
+    copy.set_velocity(30, Vec2(0, 3 * R / dt));
+    CHECK_THROWS_AS(d.step(dt), instability_error);
+    CHECK(d.memory_bytes() == held);
+    copy.compute_forces();
+    CHECK(first_difference(state_bytes(d, "held_after.state"), state_bytes(copy, "held_copy.state")) == std::string::npos);
+    d.set_velocity(30, Vec2::Zero());
+    d.step(dt);
+    d.integrate(dt);
+    d.integrate(dt);  // the second without a pass: displacements stored, the update on copies
+    // the copies: positions, velocities, spins, angles, kicks and the displacements (16 + 16 + 8 + 8 + 12 + 24)
+    CHECK(d.memory_bytes() >= held + n * 84);
+    d.step(dt);  // the common case again: the copies are released
+    REQUIRE(d.neighbour_builds() == builds);  // the pair list as it was (no rebuild in these steps)
+    CHECK(d.memory_bytes() == held);
+}
+
 TEST_CASE("a refused update leaves the damping books as they were", "[dem][reliability]") {
     dem::Domain<LinearContact, dem::LocalDamping> d(LinearContact::params{1e6, 5e5, 0.5, 0},
                                                     DomainOptions{.gravity = Vec2(0, -9.81)}, dem::LocalDamping{0.7});

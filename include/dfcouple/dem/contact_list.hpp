@@ -136,6 +136,7 @@ struct ContactList {
             }
         }
         candidates = fresh.size();
+        fresh.shrink_to_fit();  // the reserve's margin (or the first build's doubling) is not kept
         pairs.swap(fresh);
         span_build_ = no_span;
         flags.swap(fresh_flags);

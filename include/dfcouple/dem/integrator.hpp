@@ -7,14 +7,19 @@
 // books. The damping policy (damping.hpp) acts on the unbalanced force here, before the
 // update.
 //
-// All or nothing: the update reads the particles' arrays and writes its own copies of
-// the arrays it changes (positions, velocities, spins, angles, kicks, pebble positions,
-// the displacements since the pass), which are swapped in (O(1)) only when no body
-// failed. A step that finds a non-finite state or a move longer than a radius leaves
-// the particles exactly as they were, at no cost to a step that succeeds (the same loads
-// and stores as an update in place; the memory of one more set of those arrays), so the
-// caller can lower dt and go on. (Checking every body before the update would read the
-// arrays twice; a rollback would need a copy at every step.)
+// All or nothing: a step that finds a non-finite state or a move longer than a radius
+// leaves the particles exactly as they were, so the caller can lower dt and go on. Two
+// ways to that:
+//  - the common case (every body a disc at its centre, no damping, one step since the
+//    pass, the build positions known): a first sweep computes every body's update
+//    without storing it and tests it (and takes the largest displacement since the
+//    build); only when no body failed does a second sweep write the same update in
+//    place. No second set of arrays is held (the price: the arrays read twice).
+//  - otherwise, or when the first sweep found a fault: the update reads the particles'
+//    arrays and writes its own copies of the arrays it changes (positions, velocities,
+//    spins, angles, kicks, pebble positions, the displacements since the pass), which
+//    are swapped in (O(1)) only when no body failed. The copies are kept for the next
+//    such update, and released when the common case comes back.
 //
 // Threads (core/parallel.hpp, parallel::reduce_chunks): the bodies in static chunks; the
 // damping work summed per thread and then in thread order, so a run is deterministic
@@ -23,6 +28,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "dfcouple/core/parallel.hpp"
@@ -57,6 +63,34 @@ public:
     template <class Law>
     IntegrationResult run(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
                           bool discs, EnergyAccounts& E) {
+        if constexpr (!Damping::enabled)
+            if (discs && P.implicit && P.unpassed == 0 && C.at_build.size() == P.pebble_count()) {
+                if (in_place(P, C, dt)) {
+                    release_copies();
+                    return {};
+                }
+                // some body fails: the update on copies finds the first one (and changes nothing)
+                const IntegrationResult r = on_copies(P, C, damp, books, dt, discs, E);
+                release_copies();
+                return r;
+            }
+        return on_copies(P, C, damp, books, dt, discs, E);
+    }
+
+    /// The arrays the next update writes (the state before the last one); none in the
+    /// common case of run().
+    [[nodiscard]] std::size_t memory_bytes() const noexcept {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        add(x_); add(v_); add(omega_); add(theta_); add(kick_); add(px_); add(du_); add(dth_);
+        return n;
+    }
+
+private:
+    /// The update on copies, swapped in when no body failed.
+    template <class Law>
+    IntegrationResult on_copies(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
+                                bool discs, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size();
         // a second step without a pass: the displacements add up in du, dth (the first
         // one's are dt v, dt omega, the velocities before this step)
@@ -110,15 +144,121 @@ public:
         return {};
     }
 
-    /// The arrays the next update writes (the state before the last one).
-    [[nodiscard]] std::size_t memory_bytes() const noexcept {
-        std::size_t n = 0;
-        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
-        add(x_); add(v_); add(omega_); add(theta_); add(kick_); add(px_); add(du_); add(dth_);
-        return n;
+    /// run()'s common case: the bodies tested first (nothing stored), then, when none
+    /// failed, updated in place. False (nothing changed) when some body fails.
+    template <class Law>
+    bool in_place(Particles& P, ContactList<Law>& C, real dt) {
+        const std::size_t nb = P.bodies.size();
+        real* const X = reinterpret_cast<real*>(P.bodies.x.data());
+        real* const V = reinterpret_cast<real*>(P.bodies.v.data());
+        real* const W = P.bodies.omega.data();
+        real* const Th = P.bodies.theta.data();
+        Kick* const K = P.kick.data();
+        const real* const F = reinterpret_cast<const real*>(P.bodies.force.data());
+        const real* const T = P.bodies.torque.data();
+        const real* const I = reinterpret_cast<const real*>(P.inverse.data());
+        const real* const R = P.bodies.radius.data();
+        const BuildPoint* const B = C.at_build.data();
+        // the test: the largest squared displacement since the build per chunk, and any fault
+        struct Test {
+            real moved2;
+            bool bad;
+        };
+        Test total{.moved2 = 0, .bad = false};
+        parallel::reduce_chunks(
+            nb, parallel_min, total, Test{.moved2 = 0, .bad = false},
+            [&](std::size_t b0, std::size_t b1, std::size_t, Test& t) {
+                real m2 = t.moved2;
+                if (disc_sweep<false>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, m2))
+                    t.moved2 = m2;
+                else
+                    t.bad = true;
+            },
+            [](Test& t, const Test& u) {
+                t.moved2 = std::max(t.moved2, u.moved2);
+                t.bad = t.bad || u.bad;
+            });
+        if (total.bad) return false;
+        bool differs = false;  // the same arithmetic as the test: no body can fail now
+        parallel::reduce_chunks(
+            nb, parallel_min, differs, false,
+            [&](std::size_t b0, std::size_t b1, std::size_t, bool& d) {
+                real unused = 0;
+                if (!disc_sweep<true>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, unused)) d = true;
+            },
+            [](bool& t, const bool& u) { t = t || u; });
+        // the store sweep repeats the test, so that both sweeps compile to the same
+        // arithmetic (a product used by the test is not fused into a multiply-add)
+        if (differs) [[unlikely]]
+            throw std::logic_error("dfcouple: dem::Integrator: the update in place found a fault its test did not");
+        P.unpassed = 1;
+        C.max_moved2 = total.moved2;
+        P.last_dt = dt;
+        return true;
     }
 
-private:
+    void release_copies() noexcept {
+        if (x_.capacity() == 0) return;
+        release(x_); release(v_); release(omega_); release(theta_); release(kick_);
+        release(px_); release(du_); release(dth_);
+    }
+
+    /// The update of discs [b0, b1) without damping, the same operations per body as
+    /// plain_discs(), over the particles' own arrays (all distinct). Store: written in
+    /// place, else only tested, and the largest squared displacement since the build
+    /// taken into d2. False when some body is at fault.
+    template <bool Store>
+    static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
+                           real* __restrict X, const real* __restrict T, real* __restrict Wo,
+                           real* __restrict Th, const real* __restrict R, Kick* __restrict K,
+                           const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
+                           real& d2) noexcept {
+        const real half = 0.5 * dt;
+        real m2 = d2;
+        unsigned bad = 0;
+        constexpr std::size_t block = 64;
+        alignas(64) real e2s[block];
+        for (std::size_t c0 = b0; c0 < b1; c0 += block) {
+            const std::size_t c1 = std::min(b1, c0 + block);
+            for (std::size_t b = c0; b < c1; ++b) {
+                const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
+                const real alpha = I[2 * b + 1] * T[b];
+                const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
+                const real w = Wo[b] + dt * alpha;
+                const real dx = dt * vx, dy = dt * vy;
+                const real x = X[2 * b] + dx, y = X[2 * b + 1] + dy;
+                const real th = Th[b] + dt * w;
+                if constexpr (Store) {
+                    V[2 * b] = vx;
+                    V[2 * b + 1] = vy;
+                    Wo[b] = w;
+                    K[b].vx = static_cast<float>(half * ax);
+                    K[b].vy = static_cast<float>(half * ay);
+                    K[b].w = static_cast<float>(half * alpha);
+                    X[2 * b] = x;
+                    X[2 * b + 1] = y;
+                    Th[b] = th;
+                }
+                const real sum = x + y + vx + vy + w + th;
+                bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
+                       unsigned(dx * dx + dy * dy > R[b] * R[b]);
+                if constexpr (!Store) {
+                    const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
+                    e2s[b - c0] = ex * ex + ey * ey;
+                }
+            }
+            if constexpr (!Store)
+                for (std::size_t k = 0; k < c1 - c0; ++k) m2 = std::max(m2, e2s[k]);
+        }
+        (void)K;
+        (void)B;
+        (void)half;
+        (void)e2s;
+        if (bad) return false;
+        d2 = m2;
+        return true;
+    }
+
     /// What a chunk of bodies sums: the damping work, the largest squared displacement,
     /// its first faulty body (nb: none) and the fault.
     struct Sums {
