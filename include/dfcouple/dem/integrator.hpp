@@ -138,6 +138,7 @@ private:
         if (bad < nb) return {bad, static_cast<BodyFault>(why), v_[bad]};  // nothing swapped in: P, E as they were
         E.local_damping = total.damping;
         swap_in(P);
+        P.extent = std::numeric_limits<real>::infinity();  // not tracked by this update
         P.unpassed = std::min(P.unpassed + 1, 2);
         C.max_moved2 = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
         P.last_dt = dt;
@@ -159,42 +160,84 @@ private:
         const real* const I = reinterpret_cast<const real*>(P.inverse.data());
         const real* const R = P.bodies.radius.data();
         const BuildPoint* const B = C.at_build.data();
-        // the test: the largest squared displacement since the build per chunk, and any fault
-        struct Test {
-            real moved2;
-            bool bad;
+        const auto any = [nb](auto&& test) {
+            bool bad = false;
+            parallel::reduce_chunks(
+                nb, parallel_min, bad, false, [&](std::size_t b0, std::size_t b1, std::size_t, bool& t) {
+                    if (!test(b0, b1)) t = true;
+                },
+                [](bool& t, const bool& u) { t = t || u; });
+            return bad;
         };
-        Test total{.moved2 = 0, .bad = false};
+        // the test: with the extent of the state known, a quick one that reads the
+        // velocities and spins but not the positions and angles (quick_test()); when it
+        // is not known or some body does not pass, the full one
+        bool bad = !(P.extent <= extent_limit) ||
+                   any([&](std::size_t b0, std::size_t b1) { return quick_test(F, I, V, T, W, R, b0, b1, dt); });
+        if (bad) {
+            bad = any([&](std::size_t b0, std::size_t b1) {
+                Swept unused{};
+                return disc_sweep<false>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, unused);
+            });
+            if (bad) return false;
+        }
+        // the update in place, with the largest squared displacement since the build and
+        // the new extent; it repeats the full test, so that it compiles to the same
+        // arithmetic as the update on copies (a product the test reads is not fused into
+        // a multiply-add): no body can fail it now
+        Swept total{};
         parallel::reduce_chunks(
-            nb, parallel_min, total, Test{.moved2 = 0, .bad = false},
-            [&](std::size_t b0, std::size_t b1, std::size_t, Test& t) {
-                real m2 = t.moved2;
-                if (disc_sweep<false>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, m2))
-                    t.moved2 = m2;
-                else
-                    t.bad = true;
+            nb, parallel_min, total, Swept{},
+            [&](std::size_t b0, std::size_t b1, std::size_t, Swept& t) {
+                if (!disc_sweep<true>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, t)) t.bad = true;
             },
-            [](Test& t, const Test& u) {
+            [](Swept& t, const Swept& u) {
                 t.moved2 = std::max(t.moved2, u.moved2);
+                t.extent = std::max(t.extent, u.extent);
                 t.bad = t.bad || u.bad;
             });
-        if (total.bad) return false;
-        bool differs = false;  // the same arithmetic as the test: no body can fail now
-        parallel::reduce_chunks(
-            nb, parallel_min, differs, false,
-            [&](std::size_t b0, std::size_t b1, std::size_t, bool& d) {
-                real unused = 0;
-                if (!disc_sweep<true>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, unused)) d = true;
-            },
-            [](bool& t, const bool& u) { t = t || u; });
-        // the store sweep repeats the test, so that both sweeps compile to the same
-        // arithmetic (a product used by the test is not fused into a multiply-add)
-        if (differs) [[unlikely]]
+        if (total.bad) [[unlikely]]
             throw std::logic_error("dfcouple: dem::Integrator: the update in place found a fault its test did not");
         P.unpassed = 1;
+        P.extent = total.extent;
         C.max_moved2 = total.moved2;
         P.last_dt = dt;
         return true;
+    }
+
+    /// quick_test()'s bound on |v| + |omega| + |dt v| + |dt omega| of a body, and the
+    /// largest extent (Particles::extent) it is used with: the six values advance() sums
+    /// then add up to at most 2e300, finite.
+    static constexpr real extent_limit = 1e300;
+
+    /// What disc_sweep() takes: the largest squared displacement since the build, the
+    /// extent of the new state, a fault (the store sweep's own test).
+    struct Swept {
+        real moved2 = 0, extent = 0;
+        bool bad = false;
+    };
+
+    /// A test of bodies [b0, b1) that implies disc_sweep()'s (no body at fault), from
+    /// the forces, velocities, spins and radii alone, with Particles::extent <=
+    /// extent_limit: the move shorter than the radius with a margin of 1e-9 (the sweeps'
+    /// own rounding is some 1e-16), radii above 1e-145 m (no subnormal squares), and
+    /// |v| + |omega| + |dx| + |dth| within extent_limit. The same velocities as advance().
+    static bool quick_test(const real* __restrict F, const real* __restrict I, const real* __restrict V,
+                           const real* __restrict T, const real* __restrict Wo, const real* __restrict R,
+                           std::size_t b0, std::size_t b1, real dt) noexcept {
+        unsigned bad = 0;
+        for (std::size_t b = b0; b < b1; ++b) {
+            const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
+            const real alpha = I[2 * b + 1] * T[b];
+            const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
+            const real w = Wo[b] + dt * alpha;
+            const real dx = dt * vx, dy = dt * vy, dw = dt * w;
+            const real rr = R[b] * R[b];
+            const real size = std::abs(vx) + std::abs(vy) + std::abs(w) + std::abs(dx) + std::abs(dy) + std::abs(dw);
+            bad |= unsigned(!(dx * dx + dy * dy <= rr * (1 - 1e-9))) | unsigned(!(rr >= 1e-290)) |
+                   unsigned(!(size <= extent_limit));
+        }
+        return bad == 0;
     }
 
     void release_copies() noexcept {
@@ -205,19 +248,22 @@ private:
 
     /// The update of discs [b0, b1) without damping, the same operations per body as
     /// plain_discs(), over the particles' own arrays (all distinct). Store: written in
-    /// place, else only tested, and the largest squared displacement since the build
-    /// taken into d2. False when some body is at fault.
+    /// place, with the largest squared displacement since the build and the extent
+    /// (|x| + |y| + |theta|) of the new state taken into `out`; else only tested. False
+    /// when some body is at fault.
     template <bool Store>
     static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
                            real* __restrict X, const real* __restrict T, real* __restrict Wo,
                            real* __restrict Th, const real* __restrict R, Kick* __restrict K,
                            const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
-                           real& d2) noexcept {
+                           Swept& out) noexcept {
         const real half = 0.5 * dt;
-        real m2 = d2;
+        real m2 = out.moved2, ext = out.extent;
         unsigned bad = 0;
+        // in blocks: the maxima are taken after each (a max is no reduction the
+        // vectorizer takes without -ffinite-math-only)
         constexpr std::size_t block = 64;
-        alignas(64) real e2s[block];
+        alignas(64) real e2s[block], exs[block];
         for (std::size_t c0 = b0; c0 < b1; c0 += block) {
             const std::size_t c1 = std::min(b1, c0 + block);
             for (std::size_t b = c0; b < c1; ++b) {
@@ -238,24 +284,28 @@ private:
                     X[2 * b] = x;
                     X[2 * b + 1] = y;
                     Th[b] = th;
+                    const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
+                    e2s[b - c0] = ex * ex + ey * ey;
+                    exs[b - c0] = std::abs(x) + std::abs(y) + std::abs(th);
                 }
                 const real sum = x + y + vx + vy + w + th;
                 bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
                        unsigned(dx * dx + dy * dy > R[b] * R[b]);
-                if constexpr (!Store) {
-                    const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
-                    e2s[b - c0] = ex * ex + ey * ey;
-                }
             }
-            if constexpr (!Store)
-                for (std::size_t k = 0; k < c1 - c0; ++k) m2 = std::max(m2, e2s[k]);
+            if constexpr (Store)
+                for (std::size_t k = 0; k < c1 - c0; ++k) {
+                    m2 = std::max(m2, e2s[k]);
+                    ext = std::max(ext, exs[k]);
+                }
         }
         (void)K;
         (void)B;
         (void)half;
         (void)e2s;
+        (void)exs;
         if (bad) return false;
-        d2 = m2;
+        out.moved2 = m2;
+        out.extent = ext;
         return true;
     }
 

@@ -15,7 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +63,10 @@ struct Particles {
     real last_dt = 0;       ///< the step of the last integrate() (s)
     bool implicit = true;   ///< every body so far is a disc from add_disc: no pebble records
     bool discs = false;     ///< every body is one pebble at its centre, pebble index = body index (update_discs())
+    /// An upper bound of |x| + |y| + |theta| over the bodies, +inf when not known: set by
+    /// the integrator's update in place (integrator.hpp), which reads it; a new body, a
+    /// restore and the update on copies make it unknown (a renumbering keeps it).
+    real extent = std::numeric_limits<real>::infinity();
 
     [[nodiscard]] std::size_t body_count() const noexcept { return bodies.size(); }
     [[nodiscard]] std::size_t pebble_count() const noexcept { return implicit ? bodies.size() : pebbles.size(); }
@@ -227,10 +233,12 @@ struct Particles {
         s.vector(p.kick);
         s.value(p.unpassed);
         s.value(p.last_dt);
+        if constexpr (!std::is_const_v<P>) p.extent = std::numeric_limits<real>::infinity();  // not stored
     }
 
 private:
     void grow() {
+        extent = std::numeric_limits<real>::infinity();
         inverse.emplace_back(1 / bodies.mass.back(), 1 / bodies.inertia.back());
         store_displacements();
         if (unpassed >= 2) {  // a new body has not moved since the last pass
