@@ -9,8 +9,8 @@
 // centre (the arms lie along the normal, the frame comes straight from the bodies), and
 // the general one over pebbles of any bodies (clumps). Both act through
 // ForceSink::contact_moments; tests/[dem][paths] checks them against each other.
-// The fast one's common case (a law with force_in_frame, no stiffness sums, no extras)
-// computes the touching pairs' frames over arrays of one field each, vectorized (lanes()).
+// The fast one's common case (a law with force_in_frame, no extras; with or without the
+// stiffness sums) computes the touching pairs' frames over arrays of one field each, vectorized (lanes()).
 //
 // Threads (OpenMP, when built with it; core/parallel.hpp's parallel::team): the contact
 // list is cut into one fixed chunk per thread where the first body changes; each thread
@@ -198,7 +198,7 @@ private:
         if (P.discs) {
             const bool extras = s.timing || s.books;
             if constexpr (frame_law<Law>)
-                if (!K.S && !extras) return lanes<Banded>(P, C, s, c0, c1, K);
+                if (!extras) return K.S ? lanes<Banded, true>(P, C, s, c0, c1, K) : lanes<Banded, false>(P, C, s, c0, c1, K);
             if (K.S)
                 return extras ? discs<true, true, Banded>(P, C, s, c0, c1, K, E)
                               : discs<true, false, Banded>(P, C, s, c0, c1, K, E);
@@ -357,6 +357,28 @@ private:
         return crossed;
     }
 
+    /// The stiffness sums of contact h of a lanes() block, with the kinematics of discs()
+    /// from the block's arrays (a law whose stiffnesses are constants reads none of them).
+    template <bool Banded>
+    static void add_stiffness(const law_params& law, BodyStiffness* S, const ForceSink& out, std::size_t h,
+                              const index_t* ib, const index_t* jb, const real* ov, const real* nx, const real* ny,
+                              const real* dvx, const real* dvy, const real* wi, const real* wj, const real* ux,
+                              const real* uy, const real* ti, const real* tj, const real* si, const real* sj,
+                              const real* me, const real* re, real scale, real dt) noexcept {
+        const Vec2 n(nx[h], ny[h]), t(-ny[h], nx[h]);
+        ContactKinematics k;
+        k.overlap = ov[h];
+        k.normal = n;
+        k.velocity = Vec2(dvx[h], dvy[h]) - (wj[h] * sj[h] + wi[h] * si[h]) * t;
+        k.displacement = scale * (Vec2(ux[h], uy[h]) - (tj[h] * sj[h] + ti[h] * si[h]) * t);
+        k.mass = me[h];
+        k.radius = re[h];
+        k.dt = dt;
+        const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
+        S[ib[h]].add(kn, ks, n, si[h] * n, 2);
+        (Banded ? out.s(jb[h]) : S[jb[h]]).add(kn, ks, n, -sj[h] * n, 2);
+    }
+
     /// sqrt of v[0, n) in place: four lanes at a time with AVX (correctly rounded, as
     /// std::sqrt, which the vectorizer does not take while sqrt may set errno).
     static void sqrt_lanes(real* v, std::size_t n) noexcept {
@@ -367,17 +389,18 @@ private:
         for (; k < n; ++k) v[k] = std::sqrt(v[k]);
     }
 
-    /// The disc pass of discs() for a law with force_in_frame, without the stiffness sums
-    /// and the extras (the common pass): blocks of candidates sifted as there; the
+    /// The disc pass of discs() for a law with force_in_frame, without the extras (the
+    /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates sifted as there; the
     /// touching ones' data gathered into arrays of one field each (structure of arrays),
     /// their contact frames computed over those arrays by the compiler's vectorizer (the
     /// square roots four at a time, sqrt_lanes), then the law and the sums contact by
     /// contact. The same operations as discs() per contact; the vectorized dot products
     /// may contract to fused multiply-adds where discs()' do not (rounding only).
-    template <bool Banded>
+    template <bool Banded, bool Stiff>
     [[gnu::noinline]] static std::size_t lanes(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s,
                                                std::size_t c0, std::size_t c1, const ForceSink& sink) noexcept {
         const ForceSink out = sink;  // by value, as in discs()
+        [[maybe_unused]] BodyStiffness* S = out.S;
         const Vec2* X = P.bodies.x.data();
         const real* R = P.bodies.radius.data();
         const Vec2* V = P.bodies.v.data();
@@ -399,6 +422,8 @@ private:
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
+        // a lane law's shear forces (old, then new) and forces
+        [[maybe_unused]] alignas(64) real shear[block], fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
         index_t ib[block], jb[block];
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
@@ -483,12 +508,26 @@ private:
                 // passed through each other: d against the last pass's d - scale du
                 through[h] = dx[h] * (dx[h] - scale * ux[h]) + dy[h] * (dy[h] - scale * uy[h]) < 0;
             }
-            // the law and the sums, in list order
+            // the law over the block's arrays, when it has that form (lane_law)
+            if constexpr (lane_law<Law>) {
+                for (std::size_t h = 0; h < nh; ++h) shear[h] = PC[q0 + hit[h]].s.shear;
+                Law::force_lanes(law, nh, ov, vn, us, me, nx, ny, shear, fxs, fys);
+            }
+            // the law (else) and the sums, in list order
             for (std::size_t h = 0; h < nh; ++h) {
                 const std::size_t q = q0 + hit[h];
                 Pair& c = PC[q];
                 if (through[h]) [[unlikely]]
                     crossed = std::min(crossed, q);
+                if constexpr (lane_law<Law>) {
+                    const Vec2 f(fxs[h], fys[h]);
+                    const real cn = nx[h] * f.y() - ny[h] * f.x();
+                    out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
+                    c.s.shear = shear[h];
+                    FL[q] = touching_bit;
+                    if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, ib, jb, ov, nx, ny, dvx, dvy, wi, wj, ux, uy, ti, tj, si, sj, me, re, scale, dt);
+                    continue;
+                }
                 ContactFrame fr;
                 fr.overlap = ov[h];
                 fr.normal = Vec2(nx[h], ny[h]);
@@ -503,6 +542,7 @@ private:
                 const Vec2 f = cf.force;
                 const real cn = nx[h] * f.y() - ny[h] * f.x();
                 out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
+                if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, ib, jb, ov, nx, ny, dvx, dvy, wi, wj, ux, uy, ti, tj, si, sj, me, re, scale, dt);
                 FL[q] = touching_bit;
                 set_shear_force<Law>(c, cf.shear);
             }

@@ -3,6 +3,7 @@
 // shear-force slot a record holds for a law that keeps no shear force in its state, and
 // the hooks under the names the passes use. Touches nothing else.
 #include <concepts>
+#include <cstddef>
 #include <type_traits>
 
 #include "dfcouple/core/contact.hpp"
@@ -18,6 +19,17 @@ template <class Law>
 inline constexpr bool has_shear_state = hooks::has_shear_state<Law>;
 template <class Law>
 inline constexpr bool has_energy = hooks::has_energy<Law>;
+
+/// A law with a form over arrays of contacts (the disc pass's blocks, force_pass.hpp):
+/// force_lanes(params, n, overlap, V . n, du . t, m_eff, nx, ny, shear, fx, fy) gives
+/// contacts [0, n) their force (fx, fy) and their new shear force in `shear` (read as
+/// the old), the operations of force_in_frame() contact by contact (in a loop the
+/// compiler vectorizes; rounding may differ by fused multiply-adds). Its state is its
+/// shear force alone.
+template <class Law>
+concept lane_law = requires(const typename Law::params& p, std::size_t n, const real* a, real* b) {
+    Law::force_lanes(p, n, a, a, a, a, a, a, b, b, b);
+};
 
 /// A law whose state carries its shear force as `shear` (and reports it as
 /// ContactForce::shear) needs no stored copy of it: the slot is empty then.

@@ -10,6 +10,7 @@
 // damping. m_eff comes from the Domain (ContactKinematics::mass): m_i m_j/(m_i + m_j)
 // for a pair, the disc's mass on a wall, as LAMMPS does.
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 #include "dfcouple/core/contact.hpp"
@@ -53,6 +54,27 @@ struct ViscousHooke {
     }
     [[nodiscard]] static ContactForce force(const params& p, state& s, const ContactKinematics& k) noexcept {
         return force_in_frame(p, s, ContactFrame::of(k));
+    }
+    /// force_in_frame() over arrays of n contacts (law_traits.hpp, lane_law): overlap,
+    /// V . n, du . t, m_eff and the normal in; the shear force updated in place (read as
+    /// the old one), the force (fx, fy) out. Branch-free, so that the loop vectorizes.
+    static void force_lanes(const params& p, std::size_t n, const real* __restrict overlap,
+                            const real* __restrict vn, const real* __restrict us, const real* __restrict mass,
+                            const real* __restrict nx, const real* __restrict ny, real* __restrict shear,
+                            real* __restrict fx, real* __restrict fy) noexcept {
+        const real kn = p.kn, kt = p.kt, gamma = p.gamma_n, mu = p.mu;
+        for (std::size_t h = 0; h < n; ++h) {
+            const bool on = overlap[h] > 0;
+            const real fn = kn * overlap[h] - mass[h] * gamma * vn[h];
+            const real s = shear[h] - kt * us[h];
+            const real limit = mu * std::abs(fn);
+            const real capped = std::abs(s) > limit ? std::copysign(limit, s) : s;
+            const real fs = on ? capped : real(0);
+            const real f = on ? fn : real(0);
+            shear[h] = fs;
+            fx[h] = f * nx[h] - fs * ny[h];
+            fy[h] = f * ny[h] + fs * nx[h];
+        }
     }
 
     /// The dashpot's work over the step, m_eff gamma_n (V.n)^2 dt (contact_hooks.hpp).
