@@ -760,6 +760,48 @@ TEST_CASE("the disc pass and the pebble pass give the same forces and motion", "
     }
 }
 
+TEST_CASE("the vectorized disc pass refreshes the stiffness sums as the scalar one does", "[dem][paths]") {
+    // the same discs with and without the energy books: without, every pass (the
+    // stiffness-refreshing ones too) takes the vectorized path with the law over arrays;
+    // with, the scalar disc pass (the books change no force)
+    const dem::ViscousHooke::params law{1e6, 5e5, 2000, 0.3};
+    DomainOptions plain, books;
+    books.energy_accounts = true;
+    Domain<dem::ViscousHooke> a(law, plain), b(law, books);
+    std::mt19937_64 gen(23);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 20; ++i) {
+            const Vec2 x((2 * i + 1) * R0 + 0.1 * R0 * u(gen), (2 * j + 1) * R0 + 0.1 * R0 * u(gen));
+            const double r = R0 * (1.02 + 0.03 * u(gen));
+            const Vec2 v(0.05 * u(gen), 0.05 * u(gen));
+            const double w = 5 * u(gen);
+            a.add_disc(x, r, RHO, v, w);
+            b.add_disc(x, r, RHO, v, w);
+        }
+    a.compute_forces();
+    b.compute_forces();
+    const double dt = 0.2 * a.critical_dt();
+    double df = 0, fscale = 0;
+    for (int s = 0; s < 40; ++s) {
+        a.step(dt);
+        b.step(dt);
+        // each pass's critical step: from the sums of the last refreshing pass (every 16th, and
+        // after a rebuild), single precision
+        REQUIRE(a.neighbour_builds() == b.neighbour_builds());
+        CHECK(a.critical_body() == b.critical_body());
+        CHECK(rel(a.critical_dt(), b.critical_dt()) < 1e-6);
+    }
+    for (std::size_t k = 0; k < a.body_count(); ++k) {
+        df = std::max(df, (a.force(k) - b.force(k)).norm());
+        fscale = std::max(fscale, a.force(k).norm());
+    }
+    std::printf("[dem][paths] stiffness sums: %zu contacts, critical_dt %.9e vs %.9e s, max |dF| = %.3e N of %.3e N\n",
+                a.contact_count(), a.critical_dt(), b.critical_dt(), df, fscale);
+    CHECK(a.contact_count() > 500);
+    CHECK(df < 1e-9 * fscale);
+}
+
 TEST_CASE("the cell grid finds exactly the pairs and wall candidates within the skin", "[dem][neighbours]") {
     // polydisperse pebbles, some in bodies of two, against every pair by brute force; a
     // second cloud with a few far outliers takes the grid's coarsening for sparse clouds

@@ -258,12 +258,17 @@ private:
                            const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
                            Swept& out) noexcept {
         const real half = 0.5 * dt;
-        real m2 = out.moved2, ext = out.extent;
         unsigned bad = 0;
-        // in blocks: the maxima are taken after each (a max is no reduction the
-        // vectorizer takes without -ffinite-math-only)
-        constexpr std::size_t block = 64;
+        // in blocks: the maxima are taken after each, lane by lane (a max is no reduction
+        // the vectorizer takes without -ffinite-math-only, an element-wise one it is; the
+        // values are finite where they are used, and a max is exact in any order)
+        constexpr std::size_t block = 64, width = 8;
         alignas(64) real e2s[block], exs[block];
+        alignas(64) real m2s[width], exts[width];
+        for (std::size_t l = 0; l < width; ++l) {
+            m2s[l] = out.moved2;
+            exts[l] = out.extent;
+        }
         for (std::size_t c0 = b0; c0 < b1; c0 += block) {
             const std::size_t c1 = std::min(b1, c0 + block);
             for (std::size_t b = c0; b < c1; ++b) {
@@ -292,11 +297,20 @@ private:
                 bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
                        unsigned(dx * dx + dy * dy > R[b] * R[b]);
             }
-            if constexpr (Store)
-                for (std::size_t k = 0; k < c1 - c0; ++k) {
-                    m2 = std::max(m2, e2s[k]);
-                    ext = std::max(ext, exs[k]);
-                }
+            if constexpr (Store) {
+                const std::size_t n = c1 - c0;
+                for (std::size_t k = n; k < (n + width - 1) / width * width; ++k) e2s[k] = exs[k] = 0;
+                for (std::size_t k = 0; k < n; k += width)
+                    for (std::size_t l = 0; l < width; ++l) {
+                        m2s[l] = m2s[l] < e2s[k + l] ? e2s[k + l] : m2s[l];
+                        exts[l] = exts[l] < exs[k + l] ? exs[k + l] : exts[l];
+                    }
+            }
+        }
+        real m2 = m2s[0], ext = exts[0];
+        for (std::size_t l = 1; l < width; ++l) {
+            m2 = std::max(m2, m2s[l]);
+            ext = std::max(ext, exts[l]);
         }
         (void)K;
         (void)B;
