@@ -222,7 +222,7 @@ private:
     /// extent_limit: the move shorter than the radius with a margin of 1e-9 (the sweeps'
     /// own rounding is some 1e-16), radii above 1e-145 m (no subnormal squares), and
     /// |v| + |omega| + |dx| + |dth| within extent_limit. The same velocities as advance().
-    static bool quick_test(const real* __restrict F, const real* __restrict I, const real* __restrict V,
+    [[gnu::noinline]] static bool quick_test(const real* __restrict F, const real* __restrict I, const real* __restrict V,
                            const real* __restrict T, const real* __restrict Wo, const real* __restrict R,
                            std::size_t b0, std::size_t b1, real dt) noexcept {
         unsigned bad = 0;
@@ -252,7 +252,7 @@ private:
     /// (|x| + |y| + |theta|) of the new state taken into `out`; else only tested. False
     /// when some body is at fault.
     template <bool Store>
-    static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
+    [[gnu::noinline]] static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
                            real* __restrict X, const real* __restrict T, real* __restrict Wo,
                            real* __restrict Th, const real* __restrict R, Kick* __restrict K,
                            const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
