@@ -7,14 +7,19 @@
 // books. The damping policy (damping.hpp) acts on the unbalanced force here, before the
 // update.
 //
-// All or nothing: the update reads the particles' arrays and writes its own copies of
-// the arrays it changes (positions, velocities, spins, angles, kicks, pebble positions,
-// the displacements since the pass), which are swapped in (O(1)) only when no body
-// failed. A step that finds a non-finite state or a move longer than a radius leaves
-// the particles exactly as they were, at no cost to a step that succeeds (the same loads
-// and stores as an update in place; the memory of one more set of those arrays), so the
-// caller can lower dt and go on. (Checking every body before the update would read the
-// arrays twice; a rollback would need a copy at every step.)
+// All or nothing: a step that finds a non-finite state or a move longer than a radius
+// leaves the particles exactly as they were, so the caller can lower dt and go on. Two
+// ways to that:
+//  - the common case (every body a disc at its centre, no damping, one step since the
+//    pass, the build positions known): a first sweep computes every body's update
+//    without storing it and tests it (and takes the largest displacement since the
+//    build); only when no body failed does a second sweep write the same update in
+//    place. No second set of arrays is held (the price: the arrays read twice).
+//  - otherwise, or when the first sweep found a fault: the update reads the particles'
+//    arrays and writes its own copies of the arrays it changes (positions, velocities,
+//    spins, angles, kicks, pebble positions, the displacements since the pass), which
+//    are swapped in (O(1)) only when no body failed. The copies are kept for the next
+//    such update, and released when the common case comes back.
 //
 // Threads (core/parallel.hpp, parallel::reduce_chunks): the bodies in static chunks; the
 // damping work summed per thread and then in thread order, so a run is deterministic
@@ -23,6 +28,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "dfcouple/core/parallel.hpp"
@@ -57,6 +63,34 @@ public:
     template <class Law>
     IntegrationResult run(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
                           bool discs, EnergyAccounts& E) {
+        if constexpr (!Damping::enabled)
+            if (discs && P.implicit && P.unpassed == 0 && C.at_build.size() == P.pebble_count()) {
+                if (in_place(P, C, dt)) {
+                    release_copies();
+                    return {};
+                }
+                // some body fails: the update on copies finds the first one (and changes nothing)
+                const IntegrationResult r = on_copies(P, C, damp, books, dt, discs, E);
+                release_copies();
+                return r;
+            }
+        return on_copies(P, C, damp, books, dt, discs, E);
+    }
+
+    /// The arrays the next update writes (the state before the last one); none in the
+    /// common case of run().
+    [[nodiscard]] std::size_t memory_bytes() const noexcept {
+        std::size_t n = 0;
+        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+        add(x_); add(v_); add(omega_); add(theta_); add(kick_); add(px_); add(du_); add(dth_);
+        return n;
+    }
+
+private:
+    /// The update on copies, swapped in when no body failed.
+    template <class Law>
+    IntegrationResult on_copies(Particles& P, ContactList<Law>& C, const damping_params& damp, bool books, real dt,
+                                bool discs, EnergyAccounts& E) {
         const std::size_t nb = P.bodies.size();
         // a second step without a pass: the displacements add up in du, dth (the first
         // one's are dt v, dt omega, the velocities before this step)
@@ -104,21 +138,191 @@ public:
         if (bad < nb) return {bad, static_cast<BodyFault>(why), v_[bad]};  // nothing swapped in: P, E as they were
         E.local_damping = total.damping;
         swap_in(P);
+        P.extent = std::numeric_limits<real>::infinity();  // not tracked by this update
         P.unpassed = std::min(P.unpassed + 1, 2);
         C.max_moved2 = h.at_build ? moved2 : std::numeric_limits<real>::infinity();
         P.last_dt = dt;
         return {};
     }
 
-    /// The arrays the next update writes (the state before the last one).
-    [[nodiscard]] std::size_t memory_bytes() const noexcept {
-        std::size_t n = 0;
-        const auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
-        add(x_); add(v_); add(omega_); add(theta_); add(kick_); add(px_); add(du_); add(dth_);
-        return n;
+    /// run()'s common case: the bodies tested first (nothing stored), then, when none
+    /// failed, updated in place. False (nothing changed) when some body fails.
+    template <class Law>
+    bool in_place(Particles& P, ContactList<Law>& C, real dt) {
+        const std::size_t nb = P.bodies.size();
+        real* const X = reinterpret_cast<real*>(P.bodies.x.data());
+        real* const V = reinterpret_cast<real*>(P.bodies.v.data());
+        real* const W = P.bodies.omega.data();
+        real* const Th = P.bodies.theta.data();
+        Kick* const K = P.kick.data();
+        const real* const F = reinterpret_cast<const real*>(P.bodies.force.data());
+        const real* const T = P.bodies.torque.data();
+        const real* const I = reinterpret_cast<const real*>(P.inverse.data());
+        const real* const R = P.bodies.radius.data();
+        const BuildPoint* const B = C.at_build.data();
+        const auto any = [nb](auto&& test) {
+            bool bad = false;
+            parallel::reduce_chunks(
+                nb, parallel_min, bad, false, [&](std::size_t b0, std::size_t b1, std::size_t, bool& t) {
+                    if (!test(b0, b1)) t = true;
+                },
+                [](bool& t, const bool& u) { t = t || u; });
+            return bad;
+        };
+        // the test: with the extent of the state known, a quick one that reads the
+        // velocities and spins but not the positions and angles (quick_test()); when it
+        // is not known or some body does not pass, the full one
+        bool bad = !(P.extent <= extent_limit) ||
+                   any([&](std::size_t b0, std::size_t b1) { return quick_test(F, I, V, T, W, R, b0, b1, dt); });
+        if (bad) {
+            bad = any([&](std::size_t b0, std::size_t b1) {
+                Swept unused{};
+                return disc_sweep<false>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, unused);
+            });
+            if (bad) return false;
+        }
+        // the update in place, with the largest squared displacement since the build and
+        // the new extent; it repeats the full test, so that it compiles to the same
+        // arithmetic as the update on copies (a product the test reads is not fused into
+        // a multiply-add): no body can fail it now
+        Swept total{};
+        parallel::reduce_chunks(
+            nb, parallel_min, total, Swept{},
+            [&](std::size_t b0, std::size_t b1, std::size_t, Swept& t) {
+                if (!disc_sweep<true>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, t)) t.bad = true;
+            },
+            [](Swept& t, const Swept& u) {
+                t.moved2 = std::max(t.moved2, u.moved2);
+                t.extent = std::max(t.extent, u.extent);
+                t.bad = t.bad || u.bad;
+            });
+        if (total.bad) [[unlikely]]
+            throw std::logic_error("dfcouple: dem::Integrator: the update in place found a fault its test did not");
+        P.unpassed = 1;
+        P.extent = total.extent;
+        C.max_moved2 = total.moved2;
+        P.last_dt = dt;
+        return true;
     }
 
-private:
+    /// quick_test()'s bound on |v| + |omega| + |dt v| + |dt omega| of a body, and the
+    /// largest extent (Particles::extent) it is used with: the six values advance() sums
+    /// then add up to at most 2e300, finite.
+    static constexpr real extent_limit = 1e300;
+
+    /// What disc_sweep() takes: the largest squared displacement since the build, the
+    /// extent of the new state, a fault (the store sweep's own test).
+    struct Swept {
+        real moved2 = 0, extent = 0;
+        bool bad = false;
+    };
+
+    /// A test of bodies [b0, b1) that implies disc_sweep()'s (no body at fault), from
+    /// the forces, velocities, spins and radii alone, with Particles::extent <=
+    /// extent_limit: the move shorter than the radius with a margin of 1e-9 (the sweeps'
+    /// own rounding is some 1e-16), radii above 1e-145 m (no subnormal squares), and
+    /// |v| + |omega| + |dx| + |dth| within extent_limit. The same velocities as advance().
+    [[gnu::noinline]] static bool quick_test(const real* __restrict F, const real* __restrict I, const real* __restrict V,
+                           const real* __restrict T, const real* __restrict Wo, const real* __restrict R,
+                           std::size_t b0, std::size_t b1, real dt) noexcept {
+        unsigned bad = 0;
+        for (std::size_t b = b0; b < b1; ++b) {
+            const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
+            const real alpha = I[2 * b + 1] * T[b];
+            const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
+            const real w = Wo[b] + dt * alpha;
+            const real dx = dt * vx, dy = dt * vy, dw = dt * w;
+            const real rr = R[b] * R[b];
+            const real size = std::abs(vx) + std::abs(vy) + std::abs(w) + std::abs(dx) + std::abs(dy) + std::abs(dw);
+            bad |= unsigned(!(dx * dx + dy * dy <= rr * (1 - 1e-9))) | unsigned(!(rr >= 1e-290)) |
+                   unsigned(!(size <= extent_limit));
+        }
+        return bad == 0;
+    }
+
+    void release_copies() noexcept {
+        if (x_.capacity() == 0) return;
+        release(x_); release(v_); release(omega_); release(theta_); release(kick_);
+        release(px_); release(du_); release(dth_);
+    }
+
+    /// The update of discs [b0, b1) without damping, the same operations per body as
+    /// plain_discs(), over the particles' own arrays (all distinct). Store: written in
+    /// place, with the largest squared displacement since the build and the extent
+    /// (|x| + |y| + |theta|) of the new state taken into `out`; else only tested. False
+    /// when some body is at fault.
+    template <bool Store>
+    [[gnu::noinline]] static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
+                           real* __restrict X, const real* __restrict T, real* __restrict Wo,
+                           real* __restrict Th, const real* __restrict R, Kick* __restrict K,
+                           const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
+                           Swept& out) noexcept {
+        const real half = 0.5 * dt;
+        unsigned bad = 0;
+        // in blocks: the maxima are taken after each, lane by lane (a max is no reduction
+        // the vectorizer takes without -ffinite-math-only, an element-wise one it is; the
+        // values are finite where they are used, and a max is exact in any order)
+        constexpr std::size_t block = 64, width = 8;
+        alignas(64) real e2s[block], exs[block];
+        alignas(64) real m2s[width], exts[width];
+        for (std::size_t l = 0; l < width; ++l) {
+            m2s[l] = out.moved2;
+            exts[l] = out.extent;
+        }
+        for (std::size_t c0 = b0; c0 < b1; c0 += block) {
+            const std::size_t c1 = std::min(b1, c0 + block);
+            for (std::size_t b = c0; b < c1; ++b) {
+                const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
+                const real alpha = I[2 * b + 1] * T[b];
+                const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
+                const real w = Wo[b] + dt * alpha;
+                const real dx = dt * vx, dy = dt * vy;
+                const real x = X[2 * b] + dx, y = X[2 * b + 1] + dy;
+                const real th = Th[b] + dt * w;
+                if constexpr (Store) {
+                    V[2 * b] = vx;
+                    V[2 * b + 1] = vy;
+                    Wo[b] = w;
+                    K[b].vx = static_cast<float>(half * ax);
+                    K[b].vy = static_cast<float>(half * ay);
+                    K[b].w = static_cast<float>(half * alpha);
+                    X[2 * b] = x;
+                    X[2 * b + 1] = y;
+                    Th[b] = th;
+                    const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
+                    e2s[b - c0] = ex * ex + ey * ey;
+                    exs[b - c0] = std::abs(x) + std::abs(y) + std::abs(th);
+                }
+                const real sum = x + y + vx + vy + w + th;
+                bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
+                       unsigned(dx * dx + dy * dy > R[b] * R[b]);
+            }
+            if constexpr (Store) {
+                const std::size_t n = c1 - c0;
+                for (std::size_t k = n; k < (n + width - 1) / width * width; ++k) e2s[k] = exs[k] = 0;
+                for (std::size_t k = 0; k < n; k += width)
+                    for (std::size_t l = 0; l < width; ++l) {
+                        m2s[l] = m2s[l] < e2s[k + l] ? e2s[k + l] : m2s[l];
+                        exts[l] = exts[l] < exs[k + l] ? exs[k + l] : exts[l];
+                    }
+            }
+        }
+        real m2 = m2s[0], ext = exts[0];
+        for (std::size_t l = 1; l < width; ++l) {
+            m2 = std::max(m2, m2s[l]);
+            ext = std::max(ext, exts[l]);
+        }
+        (void)K;
+        (void)B;
+        (void)half;
+        (void)e2s;
+        (void)exs;
+        if (bad) return false;
+        out.moved2 = m2;
+        out.extent = ext;
+        return true;
+    }
+
     /// What a chunk of bodies sums: the damping work, the largest squared displacement,
     /// its first faulty body (nb: none) and the fault.
     struct Sums {
