@@ -4,20 +4,65 @@
 // without), for the zone kernel (force_pass.hpp) and the constitutive models that
 // offer a lane update (fdm::Elastic::update_lanes). Lane t is triangle t (abc, acd,
 // abd, bcd). Owns the vector type and the moves between a zone's four SymTensors and
-// four component vectors; touches nothing else.
+// four component vectors, and the lane masks (a comparison's all-ones or all-zeros per
+// lane) with the two tests on them a branch needs; touches nothing else.
 //
 // Every operation on a lane is the operation the scalar code does on that triangle,
 // in the same order, so a lane's result has the scalar result's bits (where the
 // compiler contracts a * b + c into one fused multiply-add it may do so differently
 // in the two forms). No function here takes or returns a vector by value: without
 // AVX that would change the ABI (-Wpsabi); they are always inlined.
+#include <cstdint>
 #include <cstring>
+
+#if defined(__AVX__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "dfcouple/core/types.hpp"
 
 namespace dfcouple::fdm::lanes {
 
 using V4 = real __attribute__((vector_size(4 * sizeof(real))));
+/// A lane mask: what a comparison of two V4 gives (all ones where true, zeros where false).
+using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
+
+/// The lanes of a mask as the bits 0-3 of a word: one sign-bit gather (movemask), where
+/// a test of the four lanes one by one takes four extractions and three ors.
+[[gnu::always_inline]] inline unsigned bits(const M4& m) noexcept {
+#if defined(__AVX__)
+    return static_cast<unsigned>(_mm256_movemask_pd((__m256d)m));  // vector casts: the bits as they are
+#elif defined(__SSE2__)
+    const auto lo = __builtin_shufflevector(m, m, 0, 1), hi = __builtin_shufflevector(m, m, 2, 3);
+    return static_cast<unsigned>(_mm_movemask_pd((__m128d)lo) | (_mm_movemask_pd((__m128d)hi) << 2));
+#else
+    return (m[0] ? 1u : 0u) | (m[1] ? 2u : 0u) | (m[2] ? 4u : 0u) | (m[3] ? 8u : 0u);
+#endif
+}
+/// Whether a mask holds any lane.
+[[gnu::always_inline]] inline bool any(const M4& m) noexcept {
+#if defined(__SSE2__) && !defined(__AVX__)
+    const auto lo = __builtin_shufflevector(m, m, 0, 1), hi = __builtin_shufflevector(m, m, 2, 3);
+    return _mm_movemask_pd((__m128d)(lo | hi)) != 0;
+#else
+    return bits(m) != 0;
+#endif
+}
+/// Whether a mask holds every lane.
+[[gnu::always_inline]] inline bool all(const M4& m) noexcept {
+#if defined(__SSE2__) && !defined(__AVX__)
+    const auto lo = __builtin_shufflevector(m, m, 0, 1), hi = __builtin_shufflevector(m, m, 2, 3);
+    return _mm_movemask_pd((__m128d)(lo & hi)) == 0x3;
+#else
+    return bits(m) == 0xf;
+#endif
+}
+/// |v| per lane (the sign bit cleared: std::abs's bits, +0 for -0).
+[[gnu::always_inline]] inline void abs(const V4& v, V4& out) noexcept {
+    out = (V4)((M4)v & std::int64_t{0x7fffffffffffffff});
+}
 
 /// The four triangles' stresses (or strains) as component vectors xx, yy, zz, xy:
 /// four row loads and a 4 x 4 transpose.

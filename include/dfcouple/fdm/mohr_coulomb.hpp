@@ -390,7 +390,12 @@ private:
     // in the same order; the selections of principal() and to_xy() as masks.
     // (No function takes or returns a vector: without AVX that would change the ABI.)
     using V4 = lanes::V4;
-    using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
+    using M4 = lanes::M4;
+    // The flags of the last update cleared in a zone's four states (out of line: the
+    // zone loop calls it only when a zone that yielded is elastic again).
+    [[gnu::noinline, gnu::cold]] static void clear_now(state* st) noexcept {
+        for (int k = 0; k < 4; ++k) st[k].flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
+    }
     [[gnu::always_inline]] static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
         const V4 dxx{de[0].xx, de[1].xx, de[2].xx, de[3].xx}, dyy{de[0].yy, de[1].yy, de[2].yy, de[3].yy};
         const V4 dzz{de[0].zz, de[1].zz, de[2].zz, de[3].zz}, dxy{de[0].xy, de[1].xy, de[2].xy, de[3].xy};
@@ -423,8 +428,41 @@ private:
         yy += l + p.G2 * dyy;
         zz += l + p.G2 * dzz;
         xy += p.G2 * dxy;
-        // radius(), principal(): kz = 2 where zz >= hi, 1 where lo <= zz < hi, else 0
         const V4 hd = (xx - yy) / real(2), cen = (xx + yy) / real(2);
+        // the four states as lanes (two vector loads: the word of the flags with its
+        // padding bytes, and plastic_shear)
+        static_assert(sizeof(state) == 2 * sizeof(real) && offsetof(state, flags) == 0 &&
+                      offsetof(state, plastic_shear) == sizeof(real));
+        V4 a, b;
+        std::memcpy(&a, static_cast<const void*>(st), sizeof(V4));
+        std::memcpy(&b, static_cast<const void*>(st + 2), sizeof(V4));
+        const M4 words = (M4)__builtin_shufflevector(a, b, 0, 2, 4, 6);  // vector casts: the bits as they are
+        const V4 ps = __builtin_shufflevector(a, b, 1, 3, 5, 7);
+        const M4 was = (words & std::int64_t{shear_now | tension_now}) != 0;  // yielded in the last update
+        if constexpr (EarlyExit) {
+            // A zone that stayed elastic in the last step and is far below yield leaves
+            // before the square root: with ru = |hd| + |xy| >= the radius, -s1 <= max(ru -
+            // cen, -zz) and s3 <= max(cen + ru, zz), so f13 and s3 - sigma_t have upper
+            // bounds without it; where both are below zero by a margin (1e-9 of the
+            // stresses' scale, far above the round-off of either form), the test below
+            // finds no violation in any lane, and the update is the trial's (the same
+            // bits; the flags are clear already). A zone that yielded goes straight on.
+            if (!lanes::any(was)) {
+                V4 ahd, axy, acen, azz;
+                lanes::abs(hd, ahd);
+                lanes::abs(xy, axy);
+                lanes::abs(cen, acen);
+                lanes::abs(zz, azz);
+                const V4 ru = ahd + axy, scale = acen + ru + azz;
+                const V4 rc = ru - cen, nzz = -zz, cr = cen + ru;
+                const V4 ms = (rc > nzz ? rc : nzz), mt = (cr > zz ? cr : zz);
+                const M4 far = (ms + p.nphi * mt - p.kc < real(-1e-9) * ((1 + p.nphi) * scale + p.kc)) &
+                               (mt + real(1e-9) * scale < p.st_cut);
+                if (lanes::all(far)) [[likely]]
+                    return;
+            }
+        }
+        // radius(), principal(): kz = 2 where zz >= hi, 1 where lo <= zz < hi, else 0
         const V4 q = hd * hd + xy * xy;
 #if defined(__AVX__)
         const V4 rad = (V4)_mm256_sqrt_pd((__m256d)q);  // vector casts: the bits as they are
@@ -436,17 +474,16 @@ private:
         const V4 lo = cen - rad, hi = cen + rad;
         const M4 k2 = zz >= hi, k0 = ~k2 & ~(zz >= lo), k1 = ~k2 & ~k0;
         const V4 s0 = (k0 ? zz : lo), s1 = (k1 ? zz : (k0 ? lo : hi)), s2 = (k2 ? zz : hi);
-        // lane()'s test and its in-line S13 return
-        const V4 tol = 1e-12 * ((s0 < real(0) ? -s0 : s0) + (s2 < real(0) ? -s2 : s2) + p.cohesion);
+        // lane()'s test and its in-line S13 return (|s| as std::abs: the sign bit cleared)
+        V4 a0, a2;
+        lanes::abs(s0, a0);
+        lanes::abs(s2, a2);
+        const V4 tol = 1e-12 * (a0 + a2 + p.cohesion);
         const V4 f13 = -s0 + p.nphi * s2 - p.kc;
         const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
         if constexpr (EarlyExit) {
-            const M4 any = viol_s | viol_t;
-            if ((any[0] | any[1] | any[2] | any[3]) == 0) {  // elastic(): the flags of the last update cleared
-                for (int k = 0; k < 4; ++k) {
-                    const auto flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
-                    if (flags != st[k].flags) st[k].flags = flags;
-                }
+            if (!lanes::any(viol_s | viol_t)) {  // elastic(): the flags of the last update cleared
+                if (lanes::any(was)) clear_now(st);
                 return;
             }
         }
@@ -465,30 +502,41 @@ private:
         zz = (ret ? rzz : zz);
         xy = (ret ? kk * xy : xy);
         const M4 other = ~ret & (viol_s | viol_t);  // yielding, not onto S13 in line
-        // the four states as lanes (two vector loads, the word of the flags with its
-        // padding bytes and plastic_shear): the flags of the last update cleared, the
-        // returned lanes' set and their plastic shear added
-        static_assert(sizeof(state) == 2 * sizeof(real) && offsetof(state, flags) == 0 &&
-                      offsetof(state, plastic_shear) == sizeof(real));
-        V4 a, b;
-        std::memcpy(&a, static_cast<const void*>(st), sizeof(V4));
-        std::memcpy(&b, static_cast<const void*>(st + 2), sizeof(V4));
-        const M4 words = (M4)__builtin_shufflevector(a, b, 0, 2, 4, 6);  // vector casts: the bits as they are
-        const V4 ps = __builtin_shufflevector(a, b, 1, 3, 5, 7);
+        // the states: the flags of the last update cleared, the returned lanes' set and
+        // their plastic shear added
         const M4 nw = (words & ~std::int64_t{shear_now | tension_now}) | (ret & std::int64_t{shear_now | shear_past});
         const V4 nps = (ret ? ps + lam * p.gam13 : ps);
         a = __builtin_shufflevector((V4)nw, nps, 0, 4, 1, 5);
         b = __builtin_shufflevector((V4)nw, nps, 2, 6, 3, 7);
         std::memcpy(static_cast<void*>(st), &a, sizeof(V4));
         std::memcpy(static_cast<void*>(st + 2), &b, sizeof(V4));
-        if ((other[0] | other[1] | other[2] | other[3]) == 0) return;
-        for (int k = 0; k < 4; ++k)
-            if (other[k]) {
-                const SymTensor r = plastic<true>(p, st[k], SymTensor{xx[k], yy[k], zz[k], xy[k]});
-                xx[k] = r.xx;
-                yy[k] = r.yy;
-                zz[k] = r.zz;
-                xy[k] = r.xy;
+        const unsigned rest = lanes::bits(other);
+        if (rest == 0) return;
+        // the other returns out of line, through memory (the components as rows): the
+        // lanes stay registers on every other path, and the zone kernel small enough for
+        // the compiler to inline it into the zone loop
+        real t[4][4];
+        std::memcpy(t[0], &xx, sizeof(V4));
+        std::memcpy(t[1], &yy, sizeof(V4));
+        std::memcpy(t[2], &zz, sizeof(V4));
+        std::memcpy(t[3], &xy, sizeof(V4));
+        plastic_lanes(p, st, t, rest);
+        std::memcpy(&xx, t[0], sizeof(V4));
+        std::memcpy(&yy, t[1], sizeof(V4));
+        std::memcpy(&zz, t[2], sizeof(V4));
+        std::memcpy(&xy, t[3], sizeof(V4));
+    }
+    // plastic() on the lanes of a zone's mask (bit k: triangle k), in place in the rows
+    // xx, yy, zz, xy of t.
+    [[gnu::noinline, gnu::cold]] static void plastic_lanes(const prepared& p, state* st, real (&t)[4][4],
+                                                           unsigned mask) noexcept {
+        for (std::size_t k = 0; k < 4; ++k)
+            if ((mask >> k) & 1u) {
+                const SymTensor r = plastic<true>(p, st[k], SymTensor{t[0][k], t[1][k], t[2][k], t[3][k]});
+                t[0][k] = r.xx;
+                t[1][k] = r.yy;
+                t[2][k] = r.zz;
+                t[3][k] = r.xy;
             }
     }
 
