@@ -59,6 +59,10 @@ using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
     return bits(m) == 0xf;
 #endif
 }
+/// a < b ? a : b per lane (x86's minpd: b where either is a NaN).
+[[gnu::always_inline]] inline void min(const V4& a, const V4& b, V4& out) noexcept { out = (a < b ? a : b); }
+/// a > b ? a : b per lane (x86's maxpd: b where either is a NaN).
+[[gnu::always_inline]] inline void max(const V4& a, const V4& b, V4& out) noexcept { out = (a > b ? a : b); }
 /// |v| per lane (the sign bit cleared: std::abs's bits, +0 for -0).
 [[gnu::always_inline]] inline void abs(const V4& v, V4& out) noexcept {
     out = (V4)((M4)v & std::int64_t{0x7fffffffffffffff});

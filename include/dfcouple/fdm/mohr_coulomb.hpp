@@ -473,7 +473,14 @@ private:
         const V4 irad = (pos ? real(1) / rad : V4{});
         const V4 lo = cen - rad, hi = cen + rad;
         const M4 k2 = zz >= hi, k0 = ~k2 & ~(zz >= lo), k1 = ~k2 & ~k0;
-        const V4 s0 = (k0 ? zz : lo), s1 = (k1 ? zz : (k0 ? lo : hi)), s2 = (k2 ? zz : hi);
+        const V4 s1 = (k1 ? zz : (k0 ? lo : hi));
+        // s1 = k0 ? zz : lo and s3 = k2 ? zz : hi as a min and a max (zz < lo ? zz : lo, hi
+        // > zz ? hi : zz: the same values, -0 included; a NaN makes a lane's tests false
+        // either way, so that lane keeps its trial): one operation each on the way to the
+        // test instead of a comparison and a selection
+        V4 s0, s2;
+        lanes::min(zz, lo, s0);
+        lanes::max(hi, zz, s2);
         // lane()'s test and its in-line S13 return (|s| as std::abs: the sign bit cleared)
         V4 a0, a2;
         lanes::abs(s0, a0);
