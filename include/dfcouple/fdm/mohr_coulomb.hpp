@@ -186,6 +186,7 @@ public:
         real inv13 = 0;       ///< sys[0] (S13 alone): its inverted 1x1 system, D m, usable
         Vec3 dm13{};
         bool s13 = false;
+        bool s13_up = false;  ///< s13 with inv13 > 0: a trial that violates S13 has lam > 0
         std::array<Surface, 6> surf{};
         std::array<System, 9> sys{};  ///< the returns of flac_sets
     };
@@ -217,6 +218,7 @@ public:
         c.inv13 = c.sys[0].inv[0][0];
         c.dm13 = c.sys[0].dm[0];
         c.s13 = c.sys[0].active;
+        c.s13_up = c.s13 && c.inv13 > 0;
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
@@ -496,8 +498,10 @@ private:
         }
         const V4 lam = f13 * p.inv13;
         const V4 x0 = s0 - lam * p.dm13[0], x1 = s1 - lam * p.dm13[1], x2 = s2 - lam * p.dm13[2];
-        const M4 s13 = p.s13 ? ~M4{} : M4{};
-        const M4 ret = viol_s & ~viol_t & s13 & (lam >= real(0)) & (x0 <= x1) & (x1 <= x2) & (x2 <= p.st_cut);
+        M4 ret = viol_s & ~viol_t & (x0 <= x1) & (x1 <= x2) & (x2 <= p.st_cut);
+        // lam >= 0 follows from viol_s (f13 > tol >= 0) where 1 / A13 > 0 (every valid
+        // material): tested only where not
+        if (!p.s13_up) ret &= (p.s13 ? (lam >= real(0)) : M4{});
         // to_xy() of the returned lanes; the others keep the trial
         const V4 nlo = (k0 ? x1 : x0), nhi = (k2 ? x1 : x2);
         const V4 c2 = (nlo + nhi) / real(2), r2 = (nhi - nlo) / real(2);
