@@ -440,7 +440,9 @@ private:
         std::memcpy(&b, static_cast<const void*>(st + 2), sizeof(V4));
         const M4 words = (M4)__builtin_shufflevector(a, b, 0, 2, 4, 6);  // vector casts: the bits as they are
         const V4 ps = __builtin_shufflevector(a, b, 1, 3, 5, 7);
-        const M4 was = (words & std::int64_t{shear_now | tension_now}) != 0;  // yielded in the last update
+        // yielded in the last update: tested on the flag bytes (integer work, where the
+        // vector units are the busy ones)
+        const bool was = ((st[0].flags | st[1].flags | st[2].flags | st[3].flags) & (shear_now | tension_now)) != 0;
         if constexpr (EarlyExit) {
             // A zone that stayed elastic in the last step and is far below yield leaves
             // before the square root: with ru = |hd| + |xy| >= the radius, -s1 <= max(ru -
@@ -449,7 +451,7 @@ private:
             // stresses' scale, far above the round-off of either form), the test below
             // finds no violation in any lane, and the update is the trial's (the same
             // bits; the flags are clear already). A zone that yielded goes straight on.
-            if (!lanes::any(was)) {
+            if (!was) {
                 V4 ahd, axy, acen, azz;
                 lanes::abs(hd, ahd);
                 lanes::abs(xy, axy);
@@ -492,7 +494,7 @@ private:
         const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
         if constexpr (EarlyExit) {
             if (!lanes::any(viol_s | viol_t)) {  // elastic(): the flags of the last update cleared
-                if (lanes::any(was)) clear_now(st);
+                if (was) clear_now(st);
                 return;
             }
         }
