@@ -2,8 +2,10 @@
 // closed-form principal stresses against Eigen's eigen-decomposition, and update()
 // (closed-form returns chosen without a search) against update_ordered() (every
 // return tried in FLAC's order), for Tresca, frictional, dilatant, cut-off and
-// apex-at-the-origin materials; and the S13 return update() makes in line. Every case
-// prints its measured figures.
+// apex-at-the-origin materials; the S13 return update() makes in line; and the lane
+// update against update() per triangle next to the yield surfaces, where its elastic
+// exit without the square root must not hide a violation. Every case prints its
+// measured figures.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -12,9 +14,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "dfcouple/fdm/elastic.hpp"
+#include "dfcouple/fdm/lanes.hpp"
 #include "dfcouple/fdm/mohr_coulomb.hpp"
 
 using namespace dfcouple;
@@ -197,4 +201,75 @@ TEST_CASE("Mohr-Coulomb: the zone update is update() on each of the four triangl
     CHECK(worst <= 1e-12);
     CHECK(flags_differ == 0);
     CHECK(plastic > n / 2);
+}
+
+TEST_CASE("Mohr-Coulomb: the lane update near the yield surface is update() per triangle", "[fdm][mc]") {
+    // Zones that stayed elastic skip the square root when the upper bounds of f13 and
+    // s3 from |hd| + |xy| lie below zero by a margin: trials placed at relative distances
+    // 1e-15 .. 1e-2 on both sides of the shear surface and of the cut-off (the four of a
+    // zone at about the same one), zz at every rank, the in-plane directions at 0 (where
+    // the bound is the radius: the margin decides) or near 22.5 degrees (where it
+    // overestimates the radius most), must give update()'s bits, flags and plastic shear.
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<real> u(-1, 1);
+    const MohrCoulomb::params mats[] = {
+        {.E = 1e8, .nu = 0.3, .cohesion = 10e3, .friction = 30, .dilation = 5},
+        {.E = 1e8, .nu = 0.3, .cohesion = 0, .friction = 10},
+        {.E = 1e8, .nu = 0.3, .cohesion = 20e3, .friction = 0, .tension = 5e3},
+        {.E = 1e8, .nu = 0.25, .cohesion = 5e3, .friction = 25, .dilation = 5, .tension = 2e3}};
+    int differ = 0, plastic = 0, elastic = 0, n = 0;
+    for (const auto& par : mats) {
+        const MohrCoulomb::prepared c = MohrCoulomb::prepare(par);
+        const real nphi = par.n_phi(), kc = 2 * par.cohesion * std::sqrt(nphi), st = par.tension_cutoff();
+        for (int z = 0; z < 4000; ++z) {
+            SymTensor s[4], de[4];
+            MohrCoulomb::state sl[4], ss[4];
+            const real eps_zone = (u(rng) < 0 ? -1 : 1) * std::pow(10.0, -15 + 13 * 0.5 * (1 + u(rng)));
+            for (int k = 0; k < 4; ++k) {
+                // principal stresses on a surface: shear (s1 - N s3 + kc = 0) or, where
+                // there is a cut-off, s3 = sigma_t; then the deviator scaled by 1 + eps
+                const bool cut = st > 0 && std::isfinite(st) && (z + k) % 3 == 0;
+                // shear: s3 on the surface; cut-off: s3 = sigma_t, s1 inside the shear surface
+                real s1 = -1e5 * (1.5 + u(rng)), s3 = (s1 + kc) / nphi;
+                if (cut) {
+                    s3 = st;
+                    s1 = st - (st - (nphi * st - kc)) * 0.5 * (1 + u(rng));
+                }
+                const real s2 = s1 + (s3 - s1) * 0.5 * (1 + u(rng));
+                const real eps = eps_zone * (1 + 0.1 * u(rng));
+                const real m = (s1 + s2 + s3) / 3;
+                real p[3] = {m + (1 + eps) * (s1 - m), m + (1 + eps) * (s2 - m), m + (1 + eps) * (s3 - m)};
+                if (cut) p[2] = st * (1 + eps);
+                const int rank = static_cast<int>((z + 2 * k) % 3);  // which principal stress is zz
+                const real zz = p[rank], a = p[rank == 0 ? 1 : 0], b = p[rank == 2 ? 1 : 2];
+                const real cen = (a + b) / 2, rad = (b - a) / 2;
+                const real th = z % 2 ? std::numbers::pi / 8 + 0.05 * u(rng) : 0;
+                s[k] = {cen + rad * std::cos(2 * th), cen - rad * std::cos(2 * th), zz, rad * std::sin(2 * th)};
+                de[k] = {1e-12 * u(rng), 1e-12 * u(rng), 0, 1e-12 * u(rng)};
+                sl[k].flags = ss[k].flags = MohrCoulomb::shear_past;  // no flag of the last update: the shortcut may leave
+                sl[k].plastic_shear = ss[k].plastic_shear = 1e-3;
+            }
+            fdm::lanes::V4 xx, yy, zz, xy, dxx, dyy, dzz, dxy;
+            fdm::lanes::load(s, xx, yy, zz, xy);
+            fdm::lanes::load(de, dxx, dyy, dzz, dxy);
+            MohrCoulomb::update_lanes(c, sl, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
+            SymTensor out[4];
+            fdm::lanes::store(out, xx, yy, zz, xy);
+            for (int k = 0; k < 4; ++k) {
+                SymTensor r = s[k];
+                MohrCoulomb::update(c, ss[k], r, de[k]);
+                differ += (r.xx != out[k].xx || r.yy != out[k].yy || r.zz != out[k].zz || r.xy != out[k].xy ||
+                           sl[k].flags != ss[k].flags || sl[k].plastic_shear != ss[k].plastic_shear)
+                              ? 1
+                              : 0;
+                (ss[k].elastic() ? elastic : plastic) += 1;
+                ++n;
+            }
+        }
+    }
+    std::printf("MC lanes near the yield surface vs update(): %d triangles (%d plastic, %d elastic), %d differ\n", n,
+                plastic, elastic, differ);
+    CHECK(differ == 0);
+    CHECK(plastic > n / 4);  // both sides of the surfaces are exercised
+    CHECK(elastic > n / 4);
 }
