@@ -110,7 +110,10 @@ inline void MohrCoulomb::update_lanes(const prepared& p, state* st, V4& xx, V4& 
     const V4 nlo = (k0 ? x1 : x0), nhi = (k2 ? x1 : x2);
     const V4 c2 = (nlo + nhi) / real(2), r2 = (nhi - nlo) / real(2);
     const V4 kk = r2 * irad;
-    const V4 rxx = (pos ? c2 + kk * hd : c2 + r2), ryy = (pos ? c2 - kk * hd : c2 - r2);
+    // c2 +- kk hd, or c2 +- r2 where rad = 0: the factors selected, not the sums (r2 x 1
+    // is r2 exactly, fused or not)
+    const V4 kf = (pos ? kk : r2), hf = (pos ? hd : V4{} + 1);
+    const V4 rxx = c2 + kf * hf, ryy = c2 - kf * hf;
     const V4 rzz = (k2 ? x2 : (k1 ? x1 : x0));
     xx = (ret ? rxx : xx);
     yy = (ret ? ryy : yy);
