@@ -184,6 +184,7 @@ public:
         Vec3 dm13{};
         bool s13 = false;
         bool s13_up = false;  ///< s13 with inv13 > 0: a trial that violates S13 has lam > 0
+        real far_a = 0, far_b = 0;  ///< the lanes' elastic exit: 1e-9 (1 + N_phi), kc (1 - 1e-9)
         std::array<Surface, 6> surf{};
         std::array<System, 9> sys{};  ///< the returns of flac_sets
     };
@@ -216,6 +217,8 @@ public:
         c.dm13 = c.sys[0].dm[0];
         c.s13 = c.sys[0].active;
         c.s13_up = c.s13 && c.inv13 > 0;
+        c.far_a = 1e-9 * (1 + c.nphi);
+        c.far_b = c.kc * (1 - 1e-9);
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {

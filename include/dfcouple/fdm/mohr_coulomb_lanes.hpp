@@ -62,8 +62,8 @@ inline void MohrCoulomb::update_lanes(const prepared& p, state* st, V4& xx, V4& 
             const V4 ru = ahd + axy, scale = acen + ru + azz;
             const V4 rc = ru - cen, nzz = -zz, cr = cen + ru;
             const V4 ms = (rc > nzz ? rc : nzz), mt = (cr > zz ? cr : zz);
-            const M4 far = (ms + p.nphi * mt - p.kc < real(-1e-9) * ((1 + p.nphi) * scale + p.kc)) &
-                           (mt + real(1e-9) * scale < p.st_cut);
+            // ms + N mt - kc < -1e-9 ((1 + N) scale + kc), as ms + N mt + far_a scale < far_b
+            const M4 far = (ms + p.nphi * mt + p.far_a * scale < p.far_b) & (mt + real(1e-9) * scale < p.st_cut);
             if (lanes::all(far)) [[likely]]
                 return;
         }
