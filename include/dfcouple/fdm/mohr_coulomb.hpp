@@ -35,13 +35,14 @@
 // towards) when that is admissible; only what is left searches in FLAC's order
 // (update_ordered() always does, the reference the fast path is tested against).
 // The zone loop hands over a zone's four triangles at once: in plane strain as the
-// lanes of one vector (update_lanes(), lanes.hpp: the trial, the test and the return
-// onto S13 branch-free, with one vector square root and one vector division, the
-// states as two vector loads and stores; a zone none of whose trials violates a
-// surface leaves after the test), in axisymmetry in memory (update_zone(): a zone
-// that yielded runs them as lanes, the others per triangle); the return onto S13
-// alone, the one most yielding trials take, is made in line, every other one out of
-// line.
+// lanes of one vector (update_lanes(), defined in mohr_coulomb_lanes.hpp on lanes.hpp:
+// the trial, the test and the return onto S13 branch-free, with one vector square
+// root and one vector division, the states as two vector loads and stores; a zone
+// that stayed elastic and lies far below yield leaves before the square root, one
+// none of whose trials violates a surface after the test), in axisymmetry in memory
+// (update_zone(): a zone that yielded runs them as lanes, the others per triangle);
+// the return onto S13 alone, the one most yielding trials take, is made in line,
+// every other one out of line.
 //
 // phi = 0 is Tresca (N_phi = 1, s3 - s1 = 2c). The tension cut-off sigma_t defaults
 // to the apex of the cone c / tan phi (a larger value is an error); with phi = 0 and no
@@ -55,10 +56,6 @@
 #include <limits>
 #include <numbers>
 #include <utility>
-
-#if defined(__AVX__)
-#include <immintrin.h>
-#endif
 
 #include "dfcouple/core/concepts.hpp"
 #include "dfcouple/core/error.hpp"
@@ -186,6 +183,8 @@ public:
         real inv13 = 0;       ///< sys[0] (S13 alone): its inverted 1x1 system, D m, usable
         Vec3 dm13{};
         bool s13 = false;
+        bool s13_up = false;  ///< s13 with inv13 > 0: a trial that violates S13 has lam > 0
+        real far_a = 0, far_b = 0;  ///< the lanes' elastic exit: 1e-9 (1 + N_phi), kc (1 - 1e-9)
         std::array<Surface, 6> surf{};
         std::array<System, 9> sys{};  ///< the returns of flac_sets
     };
@@ -217,6 +216,9 @@ public:
         c.inv13 = c.sys[0].inv[0][0];
         c.dm13 = c.sys[0].dm[0];
         c.s13 = c.sys[0].active;
+        c.s13_up = c.s13 && c.inv13 > 0;
+        c.far_a = 1e-9 * (1 + c.nphi);
+        c.far_b = c.kc * (1 - 1e-9);
         return c;
     }
     static void update(const params& p, state& st, SymTensor& s, const SymTensor& de) noexcept {
@@ -386,109 +388,47 @@ private:
     }
 
     // The four triangles of a zone as the lanes of one vector (GCC/clang vector
-    // extensions: plain SSE2 pairs without AVX). The operations of update() per lane,
-    // in the same order; the selections of principal() and to_xy() as masks.
+    // extensions: plain SSE2 pairs without AVX), defined in mohr_coulomb_lanes.hpp.
     // (No function takes or returns a vector: without AVX that would change the ABI.)
     using V4 = lanes::V4;
-    using M4 = std::int64_t __attribute__((vector_size(4 * sizeof(real))));
-    [[gnu::always_inline]] static void zone_lanes(const prepared& p, state* st, SymTensor* s, const SymTensor* de) noexcept {
-        const V4 dxx{de[0].xx, de[1].xx, de[2].xx, de[3].xx}, dyy{de[0].yy, de[1].yy, de[2].yy, de[3].yy};
-        const V4 dzz{de[0].zz, de[1].zz, de[2].zz, de[3].zz}, dxy{de[0].xy, de[1].xy, de[2].xy, de[3].xy};
-        V4 xx{s[0].xx, s[1].xx, s[2].xx, s[3].xx}, yy{s[0].yy, s[1].yy, s[2].yy, s[3].yy};
-        V4 zz{s[0].zz, s[1].zz, s[2].zz, s[3].zz}, xy{s[0].xy, s[1].xy, s[2].xy, s[3].xy};
-        update_lanes<false>(p, st, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
-        for (int k = 0; k < 4; ++k) s[k] = {xx[k], yy[k], zz[k], xy[k]};
+    using M4 = lanes::M4;
+    // The flags of the last update cleared in a zone's four states (out of line: the
+    // zone loop calls it only when a zone that yielded is elastic again).
+    [[gnu::noinline, gnu::cold]] static void clear_now(state* st) noexcept {
+        for (int k = 0; k < 4; ++k) st[k].flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
     }
+    // update_lanes<false>() on a zone's four triangles in memory.
+    [[gnu::always_inline]] static inline void zone_lanes(const prepared& p, state* st, SymTensor* s,
+                                                         const SymTensor* de) noexcept;
 
 public:
     /// update() on the four triangles of a zone as the lanes of one vector (lanes.hpp;
     /// the zone kernel calls it in plane strain, the stresses and strains already in
     /// lanes): zone_lanes() on them, for every zone; a zone none of whose trials
     /// violates a surface leaves after the test.
-    [[gnu::always_inline]] static void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz, V4& xy,
-                                                    const V4& dxx, const V4& dyy, const V4& dzz,
-                                                    const V4& dxy) noexcept {
-        update_lanes<true>(p, st, xx, yy, zz, xy, dxx, dyy, dzz, dxy);
-    }
+    [[gnu::always_inline]] static inline void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz,
+                                                           V4& xy, const V4& dxx, const V4& dyy, const V4& dzz,
+                                                           const V4& dxy) noexcept;
 
 private:
-    // zone_lanes() on lanes; EarlyExit: a zone with no violation leaves after the test.
+    // The operations of update() per lane, in the same order; the selections of
+    // principal() and to_xy() as masks. EarlyExit: a zone with no violation leaves
+    // after the test (update_lanes()), else every zone goes through (zone_lanes()).
     template <bool EarlyExit>
-    [[gnu::always_inline]] static void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz, V4& xy,
-                                                    const V4& dxx, const V4& dyy, const V4& dzz,
-                                                    const V4& dxy) noexcept {
-        // trial()
-        const V4 l = p.lambda * (dxx + dyy + dzz);
-        xx += l + p.G2 * dxx;
-        yy += l + p.G2 * dyy;
-        zz += l + p.G2 * dzz;
-        xy += p.G2 * dxy;
-        // radius(), principal(): kz = 2 where zz >= hi, 1 where lo <= zz < hi, else 0
-        const V4 hd = (xx - yy) / real(2), cen = (xx + yy) / real(2);
-        const V4 q = hd * hd + xy * xy;
-#if defined(__AVX__)
-        const V4 rad = (V4)_mm256_sqrt_pd((__m256d)q);  // vector casts: the bits as they are
-#else
-        const V4 rad{std::sqrt(q[0]), std::sqrt(q[1]), std::sqrt(q[2]), std::sqrt(q[3])};
-#endif
-        const M4 pos = rad > real(0);
-        const V4 irad = (pos ? real(1) / rad : V4{});
-        const V4 lo = cen - rad, hi = cen + rad;
-        const M4 k2 = zz >= hi, k0 = ~k2 & ~(zz >= lo), k1 = ~k2 & ~k0;
-        const V4 s0 = (k0 ? zz : lo), s1 = (k1 ? zz : (k0 ? lo : hi)), s2 = (k2 ? zz : hi);
-        // lane()'s test and its in-line S13 return
-        const V4 tol = 1e-12 * ((s0 < real(0) ? -s0 : s0) + (s2 < real(0) ? -s2 : s2) + p.cohesion);
-        const V4 f13 = -s0 + p.nphi * s2 - p.kc;
-        const M4 viol_s = f13 > tol, viol_t = s2 - p.st_cut > tol;
-        if constexpr (EarlyExit) {
-            const M4 any = viol_s | viol_t;
-            if ((any[0] | any[1] | any[2] | any[3]) == 0) {  // elastic(): the flags of the last update cleared
-                for (int k = 0; k < 4; ++k) {
-                    const auto flags = static_cast<std::uint8_t>(st[k].flags & ~(shear_now | tension_now));
-                    if (flags != st[k].flags) st[k].flags = flags;
-                }
-                return;
-            }
-        }
-        const V4 lam = f13 * p.inv13;
-        const V4 x0 = s0 - lam * p.dm13[0], x1 = s1 - lam * p.dm13[1], x2 = s2 - lam * p.dm13[2];
-        const M4 s13 = p.s13 ? ~M4{} : M4{};
-        const M4 ret = viol_s & ~viol_t & s13 & (lam >= real(0)) & (x0 <= x1) & (x1 <= x2) & (x2 <= p.st_cut);
-        // to_xy() of the returned lanes; the others keep the trial
-        const V4 nlo = (k0 ? x1 : x0), nhi = (k2 ? x1 : x2);
-        const V4 c2 = (nlo + nhi) / real(2), r2 = (nhi - nlo) / real(2);
-        const V4 kk = r2 * irad;
-        const V4 rxx = (pos ? c2 + kk * hd : c2 + r2), ryy = (pos ? c2 - kk * hd : c2 - r2);
-        const V4 rzz = (k2 ? x2 : (k1 ? x1 : x0));
-        xx = (ret ? rxx : xx);
-        yy = (ret ? ryy : yy);
-        zz = (ret ? rzz : zz);
-        xy = (ret ? kk * xy : xy);
-        const M4 other = ~ret & (viol_s | viol_t);  // yielding, not onto S13 in line
-        // the four states as lanes (two vector loads, the word of the flags with its
-        // padding bytes and plastic_shear): the flags of the last update cleared, the
-        // returned lanes' set and their plastic shear added
-        static_assert(sizeof(state) == 2 * sizeof(real) && offsetof(state, flags) == 0 &&
-                      offsetof(state, plastic_shear) == sizeof(real));
-        V4 a, b;
-        std::memcpy(&a, static_cast<const void*>(st), sizeof(V4));
-        std::memcpy(&b, static_cast<const void*>(st + 2), sizeof(V4));
-        const M4 words = (M4)__builtin_shufflevector(a, b, 0, 2, 4, 6);  // vector casts: the bits as they are
-        const V4 ps = __builtin_shufflevector(a, b, 1, 3, 5, 7);
-        const M4 nw = (words & ~std::int64_t{shear_now | tension_now}) | (ret & std::int64_t{shear_now | shear_past});
-        const V4 nps = (ret ? ps + lam * p.gam13 : ps);
-        a = __builtin_shufflevector((V4)nw, nps, 0, 4, 1, 5);
-        b = __builtin_shufflevector((V4)nw, nps, 2, 6, 3, 7);
-        std::memcpy(static_cast<void*>(st), &a, sizeof(V4));
-        std::memcpy(static_cast<void*>(st + 2), &b, sizeof(V4));
-        if ((other[0] | other[1] | other[2] | other[3]) == 0) return;
-        for (int k = 0; k < 4; ++k)
-            if (other[k]) {
-                const SymTensor r = plastic<true>(p, st[k], SymTensor{xx[k], yy[k], zz[k], xy[k]});
-                xx[k] = r.xx;
-                yy[k] = r.yy;
-                zz[k] = r.zz;
-                xy[k] = r.xy;
+    [[gnu::always_inline]] static inline void update_lanes(const prepared& p, state* st, V4& xx, V4& yy, V4& zz,
+                                                           V4& xy, const V4& dxx, const V4& dyy, const V4& dzz,
+                                                           const V4& dxy) noexcept;
+    // plastic() on the lanes of a zone's mask (bit k: triangle k), in place in the rows
+    // xx, yy, zz, xy of t.
+    [[gnu::noinline, gnu::cold]] static void plastic_lanes(const prepared& p, state* st, real (&t)[4][4],
+                                                           unsigned mask) noexcept {
+        for (std::size_t k = 0; k < 4; ++k)
+            if ((mask >> k) & 1u) {
+                const SymTensor r = plastic<true>(p, st[k], SymTensor{t[0][k], t[1][k], t[2][k], t[3][k]});
+                t[0][k] = r.xx;
+                t[1][k] = r.yy;
+                t[2][k] = r.zz;
+                t[3][k] = r.xy;
             }
     }
 
@@ -768,3 +708,5 @@ private:
 static_assert(ConstitutiveModel<MohrCoulomb>);
 
 }  // namespace dfcouple::fdm
+
+#include "dfcouple/fdm/mohr_coulomb_lanes.hpp"  // MohrCoulomb's lane update
