@@ -200,14 +200,16 @@ private:
                                           "(bytes no member owns); name the spare bytes as zeroed members",
                                           type_name<T>()));
     }
-    void put_zeros(std::size_t n) {
+    void require_open() const {
         if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': a value written outside a section",
                                                   path_.string()));
+    }
+    void put_zeros(std::size_t n) {
+        require_open();
         buf_.insert(buf_.end(), n, '\0');
     }
     void put(const void* p, std::size_t n) {
-        if (!open_) throw state_error(fmt::format("dfcouple: state file '{}': a value written outside a section",
-                                                  path_.string()));
+        require_open();
         const auto* c = static_cast<const char*>(p);
         buf_.insert(buf_.end(), c, c + n);
     }
