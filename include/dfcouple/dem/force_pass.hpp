@@ -357,26 +357,32 @@ private:
         return crossed;
     }
 
+    /// What add_stiffness() reads of a lanes() block: its bodies, frames (overlap, normal,
+    /// arms, m_eff, r_eff) and the gathered velocities, spins and displacements.
+    struct BlockFrames {
+        const index_t *ib, *jb;
+        const real *ov, *nx, *ny, *si, *sj, *me, *re;
+        const real *dvx, *dvy, *wi, *wj, *ux, *uy, *ti, *tj;
+        real scale, dt;
+    };
+
     /// The stiffness sums of contact h of a lanes() block, with the kinematics of discs()
     /// from the block's arrays (a law whose stiffnesses are constants reads none of them).
     template <bool Banded>
     static void add_stiffness(const law_params& law, BodyStiffness* S, const ForceSink& out, std::size_t h,
-                              const index_t* ib, const index_t* jb, const real* ov, const real* nx, const real* ny,
-                              const real* dvx, const real* dvy, const real* wi, const real* wj, const real* ux,
-                              const real* uy, const real* ti, const real* tj, const real* si, const real* sj,
-                              const real* me, const real* re, real scale, real dt) noexcept {
-        const Vec2 n(nx[h], ny[h]), t(-ny[h], nx[h]);
+                              const BlockFrames& b) noexcept {
+        const Vec2 n(b.nx[h], b.ny[h]), t(-b.ny[h], b.nx[h]);
         ContactKinematics k;
-        k.overlap = ov[h];
+        k.overlap = b.ov[h];
         k.normal = n;
-        k.velocity = Vec2(dvx[h], dvy[h]) - (wj[h] * sj[h] + wi[h] * si[h]) * t;
-        k.displacement = scale * (Vec2(ux[h], uy[h]) - (tj[h] * sj[h] + ti[h] * si[h]) * t);
-        k.mass = me[h];
-        k.radius = re[h];
-        k.dt = dt;
+        k.velocity = Vec2(b.dvx[h], b.dvy[h]) - (b.wj[h] * b.sj[h] + b.wi[h] * b.si[h]) * t;
+        k.displacement = b.scale * (Vec2(b.ux[h], b.uy[h]) - (b.tj[h] * b.sj[h] + b.ti[h] * b.si[h]) * t);
+        k.mass = b.me[h];
+        k.radius = b.re[h];
+        k.dt = b.dt;
         const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
-        S[ib[h]].add(kn, ks, n, si[h] * n, 2);
-        (Banded ? out.s(jb[h]) : S[jb[h]]).add(kn, ks, n, -sj[h] * n, 2);
+        S[b.ib[h]].add(kn, ks, n, b.si[h] * n, 2);
+        (Banded ? out.s(b.jb[h]) : S[b.jb[h]]).add(kn, ks, n, -b.sj[h] * n, 2);
     }
 
     /// sqrt of v[0, n) in place: four lanes at a time with AVX (correctly rounded, as
@@ -426,6 +432,7 @@ private:
         [[maybe_unused]] alignas(64) real shear[block], fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
         index_t ib[block], jb[block];
+        [[maybe_unused]] const BlockFrames frames{ib, jb, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
             const std::size_t q1 = std::min(c1, q0 + block);
             std::size_t nh = 0;
@@ -525,7 +532,7 @@ private:
                     out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
                     c.s.shear = shear[h];
                     FL[q] = touching_bit;
-                    if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, ib, jb, ov, nx, ny, dvx, dvy, wi, wj, ux, uy, ti, tj, si, sj, me, re, scale, dt);
+                    if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, frames);
                     continue;
                 }
                 ContactFrame fr;
@@ -542,7 +549,7 @@ private:
                 const Vec2 f = cf.force;
                 const real cn = nx[h] * f.y() - ny[h] * f.x();
                 out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
-                if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, ib, jb, ov, nx, ny, dvx, dvy, wi, wj, ux, uy, ti, tj, si, sj, me, re, scale, dt);
+                if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, frames);
                 FL[q] = touching_bit;
                 set_shear_force<Law>(c, cf.shear);
             }
