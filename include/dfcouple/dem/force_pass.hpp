@@ -87,8 +87,7 @@ public:
     /// pebbles passed through each other since the last pass, or no_pair.
     std::size_t pairs(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s, EnergyAccounts& E) {
         if (const int nt = parallel::threads(C.pairs.size(), parallel_min); nt > 1) return threaded(nt, P, C, s, E);
-        const std::size_t nb = P.bodies.size();
-        for (std::size_t b = 0; b < nb; ++b) reset_sums(P, s, b);
+        reset_sums(P, s, 0, P.bodies.size());
         return range<false>(P, C, s, 0, C.pairs.size(),
                             ForceSink{P.bodies.force.data(), P.bodies.torque.data(), s.stiff}, E);
     }
@@ -115,11 +114,19 @@ public:
     }
 
 private:
-    /// A body's sums before a pass: gravity, no torque, no stiffness.
-    static void reset_sums(Particles& P, const PassSetup<Law>& s, std::size_t b) noexcept {
-        P.bodies.force[b] = P.bodies.mass[b] * s.gravity;
-        P.bodies.torque[b] = 0;
-        if (s.stiff) s.stiff[b] = {};
+    /// Bodies [b0, b1)'s sums before a pass: gravity, no torque, no stiffness. Over
+    /// local pointers, the stiffness apart: one loop of stores the vectorizer takes.
+    static void reset_sums(Particles& P, const PassSetup<Law>& s, std::size_t b0, std::size_t b1) noexcept {
+        real* __restrict F = reinterpret_cast<real*>(P.bodies.force.data());
+        real* __restrict T = P.bodies.torque.data();
+        const real* __restrict M = P.bodies.mass.data();
+        const real gx = s.gravity.x(), gy = s.gravity.y();
+        for (std::size_t b = b0; b < b1; ++b) {
+            F[2 * b] = M[b] * gx;
+            F[2 * b + 1] = M[b] * gy;
+            T[b] = 0;
+        }
+        if (s.stiff) std::fill(s.stiff + b0, s.stiff + b1, BodyStiffness{});
     }
 
     /// The pair list in one chunk per thread (parallel::team), cut where the first body
@@ -168,7 +175,7 @@ private:
                 }
             }
             const parallel::Range own = tm.chunk(nb);
-            for (std::size_t b = own.begin; b < own.end; ++b) reset_sums(P, s, b);
+            reset_sums(P, s, own.begin, own.end);
             tm.barrier();
             thread_crossed_[t] = range<true>(P, C, s, start(t, m), start(t + 1, m), K, thread_energy_[t]);
         }));
