@@ -629,6 +629,40 @@ TEST_CASE("the first disc that moves too far or turns non-finite in a step is th
     }
 }
 
+TEST_CASE("the update in place holds every disc to its own radius; its kept bounds follow the bodies",
+          "[dem][stability]") {
+    // free discs far apart (no contacts, no gravity), radii R and 10 R: the common update
+    // first tries a test against the smallest radius and the largest 1/m, kept from the
+    // bodies; a large disc faster than that is left to the full test, which passes it
+    const double dt = 1e-4;
+    Domain<> d(LinearContact::params{1e5, 1e5, 0.5, 0});
+    for (int k = 0; k < 3000; ++k) d.add_disc(Vec2(100 * R * k, 0), k % 2 == 0 ? 10 * R : R, rho);
+    d.compute_forces();
+    d.step(dt);
+    d.step(dt);  // the bounds and the extent known
+    d.set_velocity(1000, Vec2(3 * R / dt, 0));  // 3 small radii a step, 0.3 of its own
+    const double x0 = d.position(1000).x();
+    REQUIRE_NOTHROW(d.step(dt));
+    CHECK(d.position(1000).x() == Approx(x0 + 3 * R).epsilon(1e-12));
+    REQUIRE_NOTHROW(d.step(dt));
+    CHECK(d.position(1000).x() == Approx(x0 + 6 * R).epsilon(1e-12));
+    CHECK(d.velocity(1000).x() == 3 * R / dt);  // no force: the velocity as set, bit for bit
+    // a disc smaller than any before, added after the bounds were taken and sent two of
+    // its radii in a step, is refused: the bounds are taken again with the bodies
+    d.set_velocity(1000, Vec2::Zero());
+    const std::size_t b = d.add_disc(Vec2(-100 * R, 0), 0.1 * R, rho);
+    d.step(dt);
+    d.step(dt);
+    d.set_velocity(b, Vec2(0.2 * R / dt, 0));
+    const Vec2 xb = d.position(b);
+    CHECK_THROWS_WITH(d.step(dt), Catch::Contains("body 3000 moved") && Catch::Contains("more than its radius"));
+    CHECK(d.position(b) == xb);
+    // at 0.9 of its radius it moves
+    d.set_velocity(b, Vec2(0.09 * R / dt, 0));
+    REQUIRE_NOTHROW(d.step(dt));
+    CHECK(d.position(b).x() == Approx(xb.x() + 0.09 * R).epsilon(1e-12));
+}
+
 TEST_CASE("a disc that goes through a wall is reported as tunnelling", "[dem][stability]") {
     Domain<> d(LinearContact::params{1.0, 0, 0, 0});  // far too soft to stop the disc
     d.add_wall(Vec2(-1, 0), Vec2(1, 0));

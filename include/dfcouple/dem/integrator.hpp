@@ -11,10 +11,12 @@
 // leaves the particles exactly as they were, so the caller can lower dt and go on. Two
 // ways to that:
 //  - the common case (every body a disc at its centre, no damping, one step since the
-//    pass, the build positions known): a first sweep computes every body's update
-//    without storing it and tests it (and takes the largest displacement since the
-//    build); only when no body failed does a second sweep write the same update in
-//    place. No second set of arrays is held (the price: the arrays read twice).
+//    pass, the build positions known): a first sweep tests every body, from its force,
+//    torque, velocity and spin and kept bounds (on |x| + |y| + theta, 1/m, 1/I and the
+//    radii: Particles::extent and the rest) when those are known and every body passes,
+//    else from its whole update computed and not stored; only when no body failed does
+//    a second sweep write the update in place (and take the largest displacement since
+//    the build). No second set of arrays is held (the price: some arrays read twice).
 //  - otherwise, or when the first sweep found a fault: the update reads the particles'
 //    arrays and writes its own copies of the arrays it changes (positions, velocities,
 //    spins, angles, kicks, pebble positions, the displacements since the pass), which
@@ -25,10 +27,11 @@
 // damping work summed per thread and then in thread order, so a run is deterministic
 // for a given thread count.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
-#include <stdexcept>
 #include <vector>
 
 #include "dfcouple/core/parallel.hpp"
@@ -169,35 +172,34 @@ private:
                 [](bool& t, const bool& u) { t = t || u; });
             return bad;
         };
-        // the test: with the extent of the state known, a quick one that reads the
-        // velocities and spins but not the positions and angles (quick_test()); when it
-        // is not known or some body does not pass, the full one
-        bool bad = !(P.extent <= extent_limit) ||
-                   any([&](std::size_t b0, std::size_t b1) { return quick_test(F, I, V, T, W, R, b0, b1, dt); });
-        if (bad) {
-            bad = any([&](std::size_t b0, std::size_t b1) {
-                Swept unused{};
-                return disc_sweep<false>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, unused);
-            });
-            if (bad) return false;
-        }
-        // the update in place, with the largest squared displacement since the build and
-        // the new extent; it repeats the full test, so that it compiles to the same
-        // arithmetic as the update on copies (a product the test reads is not fused into
-        // a multiply-add): no body can fail it now
+        // the extent unknown (a new body, a restore, an update on copies): the bounds on
+        // 1/m, 1/I and the radii are taken now, and the extent by the update below
+        if (!(P.extent <= extent_limit)) take_bounds(P);
+        // the test: with the extent of the state known, a quick one that reads the forces,
+        // torques, velocities and spins but not the positions, angles, inverse masses and
+        // radii (quick_test()); when it is not known or some body does not pass, the full
+        // one (full_test())
+        const real rmin = P.min_radius;
+        const real dt_im = dt * P.max_inverse_mass, dt_jm = dt * P.max_inverse_inertia;
+        const real qlim = rmin * (1 - 1e-9) / dt, slim = extent_limit / (1 + dt);
+        const bool quick = P.extent <= extent_limit && rmin >= 1e-145 &&
+                           !any([&](std::size_t b0, std::size_t b1) {
+                               return quick_test(F, V, T, W, b0, b1, dt_im, dt_jm, qlim, slim);
+                           });
+        if (!quick && any([&](std::size_t b0, std::size_t b1) { return full_test(F, I, V, X, T, W, Th, R, b0, b1, dt); }))
+            return false;
+        // the update in place (no body can fail now), with the largest squared
+        // displacement since the build and the new extent
         Swept total{};
         parallel::reduce_chunks(
             nb, parallel_min, total, Swept{},
             [&](std::size_t b0, std::size_t b1, std::size_t, Swept& t) {
-                if (!disc_sweep<true>(F, I, V, X, T, W, Th, R, K, B, b0, b1, dt, t)) t.bad = true;
+                store_sweep(F, I, V, X, T, W, Th, K, B, b0, b1, dt, t);
             },
             [](Swept& t, const Swept& u) {
                 t.moved2 = std::max(t.moved2, u.moved2);
                 t.extent = std::max(t.extent, u.extent);
-                t.bad = t.bad || u.bad;
             });
-        if (total.bad) [[unlikely]]
-            throw std::logic_error("dfcouple: dem::Integrator: the update in place found a fault its test did not");
         P.unpassed = 1;
         P.extent = total.extent;
         C.max_moved2 = total.moved2;
@@ -205,37 +207,49 @@ private:
         return true;
     }
 
-    /// quick_test()'s bound on |v| + |omega| + |dt v| + |dt omega| of a body, and the
-    /// largest extent (Particles::extent) it is used with: the six values advance() sums
-    /// then add up to at most 2e300, finite.
+    /// The largest extent (Particles::extent) quick_test() is used with, and its bound
+    /// on (1 + dt) (|v'| + |omega'|) of a body: the six values advance() sums then add up
+    /// to at most about 2e300, finite.
     static constexpr real extent_limit = 1e300;
 
-    /// What disc_sweep() takes: the largest squared displacement since the build, the
-    /// extent of the new state, a fault (the store sweep's own test).
+    /// What store_sweep() takes: the largest squared displacement since the build and the
+    /// extent of the new state.
     struct Swept {
         real moved2 = 0, extent = 0;
-        bool bad = false;
     };
 
-    /// A test of bodies [b0, b1) that implies disc_sweep()'s (no body at fault), from
-    /// the forces, velocities, spins and radii alone, with Particles::extent <=
-    /// extent_limit: the move shorter than the radius with a margin of 1e-9 (the sweeps'
-    /// own rounding is some 1e-16), radii above 1e-145 m (no subnormal squares), and
-    /// |v| + |omega| + |dx| + |dth| within extent_limit. The same velocities as advance().
-    [[gnu::noinline]] static bool quick_test(const real* __restrict F, const real* __restrict I, const real* __restrict V,
-                           const real* __restrict T, const real* __restrict Wo, const real* __restrict R,
-                           std::size_t b0, std::size_t b1, real dt) noexcept {
+    /// Particles' bounds on 1/m, 1/I and the radii (max_inverse_mass, ...), from the bodies.
+    static void take_bounds(Particles& P) noexcept {
+        real im = 0, jm = 0, r = std::numeric_limits<real>::infinity();
+        for (std::size_t b = 0; b < P.bodies.size(); ++b) {
+            im = std::max(im, P.inverse[b].x());
+            jm = std::max(jm, P.inverse[b].y());
+            r = std::min(r, P.bodies.radius[b]);
+        }
+        P.max_inverse_mass = im;
+        P.max_inverse_inertia = jm;
+        P.min_radius = r;
+    }
+
+    /// A test of bodies [b0, b1) that implies full_test()'s (no body at fault), from the
+    /// forces, torques, velocities and spins alone (48 B a body, where the full test
+    /// reads 112), with Particles::extent <= extent_limit and the kept bounds: dt_im =
+    /// dt max(1/m), dt_jm = dt max(1/I), r_min the smallest radius. Per body,
+    /// q = |vx| + |vy| + dt_im (|fx| + |fy|) bounds |vx'| + |vy'| after the update (to
+    /// some 8 rounding errors) and p = |omega| + dt_jm |t| bounds |omega'|. It passes when
+    /// q <= qlim = r_min (1 - 1e-9) / dt (so |dx| + |dy| and the move are shorter than
+    /// every radius, with a margin far above the rounding; r_min >= 1e-145: no subnormal
+    /// squares) and q + p <= slim = extent_limit / (1 + dt) (the new state finite). NaN
+    /// or inf anywhere fails it. A fast body (near r_min / dt) fails it where the full
+    /// test may pass: then the full test decides.
+    [[gnu::noinline]] static bool quick_test(const real* __restrict F, const real* __restrict V,
+                                             const real* __restrict T, const real* __restrict Wo, std::size_t b0,
+                                             std::size_t b1, real dt_im, real dt_jm, real qlim, real slim) noexcept {
         unsigned bad = 0;
         for (std::size_t b = b0; b < b1; ++b) {
-            const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
-            const real alpha = I[2 * b + 1] * T[b];
-            const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
-            const real w = Wo[b] + dt * alpha;
-            const real dx = dt * vx, dy = dt * vy, dw = dt * w;
-            const real rr = R[b] * R[b];
-            const real size = std::abs(vx) + std::abs(vy) + std::abs(w) + std::abs(dx) + std::abs(dy) + std::abs(dw);
-            bad |= unsigned(!(dx * dx + dy * dy <= rr * (1 - 1e-9))) | unsigned(!(rr >= 1e-290)) |
-                   unsigned(!(size <= extent_limit));
+            const real q = std::abs(V[2 * b]) + std::abs(V[2 * b + 1]) + dt_im * (std::abs(F[2 * b]) + std::abs(F[2 * b + 1]));
+            const real p = std::abs(Wo[b]) + dt_jm * std::abs(T[b]);
+            bad |= unsigned(!(q <= qlim)) | unsigned(!(q + p <= slim));
         }
         return bad == 0;
     }
@@ -246,81 +260,99 @@ private:
         release(px_); release(du_); release(dth_);
     }
 
-    /// The update of discs [b0, b1) without damping, the same operations per body as
-    /// plain_discs(), over the particles' own arrays (all distinct). Store: written in
-    /// place, with the largest squared displacement since the build and the extent
-    /// (|x| + |y| + |theta|) of the new state taken into `out`; else only tested. False
-    /// when some body is at fault.
-    template <bool Store>
-    [[gnu::noinline]] static bool disc_sweep(const real* __restrict F, const real* __restrict I, real* __restrict V,
-                           real* __restrict X, const real* __restrict T, real* __restrict Wo,
-                           real* __restrict Th, const real* __restrict R, Kick* __restrict K,
-                           const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
-                           Swept& out) noexcept {
-        const real half = 0.5 * dt;
+    /// One disc's update without damping, the operations of advance() (b: the body).
+    struct DiscUpdate {
+        real ax, ay, alpha;  ///< the accelerations
+        real vx, vy, w;      ///< the new velocity and spin
+        real dx, dy;         ///< the move
+        real x, y, th;       ///< the new position and angle
+    };
+    [[gnu::always_inline]] static inline DiscUpdate disc_update(const real* F, const real* I, const real* V,
+                                                                const real* X, const real* T, const real* Wo,
+                                                                const real* Th, std::size_t b, real dt) noexcept {
+        DiscUpdate u;
+        u.ax = I[2 * b] * F[2 * b];
+        u.ay = I[2 * b] * F[2 * b + 1];
+        u.alpha = I[2 * b + 1] * T[b];
+        u.vx = V[2 * b] + dt * u.ax;
+        u.vy = V[2 * b + 1] + dt * u.ay;
+        u.w = Wo[b] + dt * u.alpha;
+        u.dx = dt * u.vx;
+        u.dy = dt * u.vy;
+        u.x = X[2 * b] + u.dx;
+        u.y = X[2 * b + 1] + u.dy;
+        u.th = Th[b] + dt * u.w;
+        return u;
+    }
+    /// advance()'s two tests on an update: a non-finite state (NaN fails the comparison)
+    /// or a move longer than sqrt(rr). 1 when at fault.
+    [[gnu::always_inline]] static inline unsigned disc_fault(const DiscUpdate& u, real rr) noexcept {
+        const real sum = u.x + u.y + u.vx + u.vy + u.w + u.th;
+        return unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) | unsigned(u.dx * u.dx + u.dy * u.dy > rr);
+    }
+    /// The half-step kick of an update (Kick).
+    [[gnu::always_inline]] static inline void store_kick(Kick& k, const DiscUpdate& u, real half) noexcept {
+        k.vx = static_cast<float>(half * u.ax);
+        k.vy = static_cast<float>(half * u.ay);
+        k.w = static_cast<float>(half * u.alpha);
+    }
+    /// The bits of a value >= +0 as an integer: their order is the values' (a max of them
+    /// is an integer reduction the vectorizer takes; of doubles it takes none without
+    /// -ffinite-math-only).
+    [[gnu::always_inline]] static inline std::int64_t order_bits(real v) noexcept {
+        return std::bit_cast<std::int64_t>(v);
+    }
+
+    /// advance()'s test of discs [b0, b1) without damping, nothing stored, over the
+    /// particles' own arrays: false when some body is at fault.
+    [[gnu::noinline]] static bool full_test(const real* __restrict F, const real* __restrict I,
+                                            const real* __restrict V, const real* __restrict X,
+                                            const real* __restrict T, const real* __restrict Wo,
+                                            const real* __restrict Th, const real* __restrict R, std::size_t b0,
+                                            std::size_t b1, real dt) noexcept {
         unsigned bad = 0;
-        // in blocks: the maxima are taken after each, lane by lane (a max is no reduction
-        // the vectorizer takes without -ffinite-math-only, an element-wise one it is; the
-        // values are finite where they are used, and a max is exact in any order)
-        constexpr std::size_t block = 64, width = 8;
-        alignas(64) real e2s[block], exs[block];
-        alignas(64) real m2s[width], exts[width];
-        for (std::size_t l = 0; l < width; ++l) {
-            m2s[l] = out.moved2;
-            exts[l] = out.extent;
-        }
-        for (std::size_t c0 = b0; c0 < b1; c0 += block) {
-            const std::size_t c1 = std::min(b1, c0 + block);
+        for (std::size_t b = b0; b < b1; ++b) bad |= disc_fault(disc_update(F, I, V, X, T, Wo, Th, b, dt), R[b] * R[b]);
+        return bad == 0;
+    }
+
+    /// The update of discs [b0, b1) without damping, written in place (the same
+    /// operations per body as plain_discs()), with the largest squared displacement since
+    /// the build and the extent (|x| + |y| + |theta|) of the new state taken into `out`.
+    /// No test: the one before it passed. The sweep is bound by memory, not arithmetic,
+    /// so it runs over blocks of bodies from the last to the first (forward within a
+    /// block, which the hardware prefetcher follows): the bodies the test read last,
+    /// still in the cache, are updated first (at 40 000 discs some 20 % less time than
+    /// forward). Every body's update is its own and the maxima are exact, so the order
+    /// changes no bit.
+    [[gnu::noinline]] static void store_sweep(const real* __restrict F, const real* __restrict I,
+                                              real* __restrict V, real* __restrict X, const real* __restrict T,
+                                              real* __restrict Wo, real* __restrict Th, Kick* __restrict K,
+                                              const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
+                                              Swept& out) noexcept {
+        const real half = 0.5 * dt;
+        std::int64_t m2 = order_bits(out.moved2), ext = order_bits(out.extent);
+        constexpr std::size_t block = 512;
+        for (std::size_t c1 = b1; c1 > b0;) {
+            const std::size_t c0 = c1 - std::min(block, c1 - b0);
             for (std::size_t b = c0; b < c1; ++b) {
-                const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
-                const real alpha = I[2 * b + 1] * T[b];
-                const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
-                const real w = Wo[b] + dt * alpha;
-                const real dx = dt * vx, dy = dt * vy;
-                const real x = X[2 * b] + dx, y = X[2 * b + 1] + dy;
-                const real th = Th[b] + dt * w;
-                if constexpr (Store) {
-                    V[2 * b] = vx;
-                    V[2 * b + 1] = vy;
-                    Wo[b] = w;
-                    K[b].vx = static_cast<float>(half * ax);
-                    K[b].vy = static_cast<float>(half * ay);
-                    K[b].w = static_cast<float>(half * alpha);
-                    X[2 * b] = x;
-                    X[2 * b + 1] = y;
-                    Th[b] = th;
-                    const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
-                    e2s[b - c0] = ex * ex + ey * ey;
-                    exs[b - c0] = std::abs(x) + std::abs(y) + std::abs(th);
-                }
-                const real sum = x + y + vx + vy + w + th;
-                bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
-                       unsigned(dx * dx + dy * dy > R[b] * R[b]);
+                const DiscUpdate u = disc_update(F, I, V, X, T, Wo, Th, b, dt);
+                V[2 * b] = u.vx;
+                V[2 * b + 1] = u.vy;
+                Wo[b] = u.w;
+                store_kick(K[b], u, half);
+                X[2 * b] = u.x;
+                X[2 * b + 1] = u.y;
+                Th[b] = u.th;
+                const real ex = u.x - static_cast<real>(B[b].x()), ey = u.y - static_cast<real>(B[b].y());
+                const std::int64_t e2 = order_bits(ex * ex + ey * ey);
+                const std::int64_t es = order_bits(std::abs(u.x) + std::abs(u.y) + std::abs(u.th));
+                m2 = m2 < e2 ? e2 : m2;
+                ext = ext < es ? es : ext;
             }
-            if constexpr (Store) {
-                const std::size_t n = c1 - c0;
-                for (std::size_t k = n; k < (n + width - 1) / width * width; ++k) e2s[k] = exs[k] = 0;
-                for (std::size_t k = 0; k < n; k += width)
-                    for (std::size_t l = 0; l < width; ++l) {
-                        m2s[l] = m2s[l] < e2s[k + l] ? e2s[k + l] : m2s[l];
-                        exts[l] = exts[l] < exs[k + l] ? exs[k + l] : exts[l];
-                    }
-            }
+            c1 = c0;
         }
-        real m2 = m2s[0], ext = exts[0];
-        for (std::size_t l = 1; l < width; ++l) {
-            m2 = std::max(m2, m2s[l]);
-            ext = std::max(ext, exts[l]);
-        }
-        (void)K;
-        (void)B;
-        (void)half;
-        (void)e2s;
-        (void)exs;
-        if (bad) return false;
-        out.moved2 = m2;
-        out.extent = ext;
-        return true;
+        out.moved2 = std::bit_cast<real>(m2);
+        out.extent = std::bit_cast<real>(ext);
     }
 
     /// What a chunk of bodies sums: the damping work, the largest squared displacement,
@@ -387,8 +419,9 @@ private:
     /// advance() for bodies [b0, b1) that are discs, without damping, with no
     /// displacements to store and the build positions known, as one loop the compiler
     /// vectorizes (the components one by one: no Eigen packets in the loop). The same
-    /// operations per body as advance(). False when some body is at fault (d2 then
-    /// unchanged): advance() is to find it.
+    /// operations per body as advance() and the update in place (disc_update(),
+    /// disc_fault()). False when some body is at fault (d2 then unchanged): advance() is
+    /// to find it.
     static bool plain_discs(const Pointers& h, std::size_t b0, std::size_t b1, real dt, real& d2) noexcept {
         // the Vec2 arrays as arrays of doubles (x, y, x, y, ...: Eigen's layout)
         return plain_discs(reinterpret_cast<const real*>(h.force), reinterpret_cast<const real*>(h.inverse),
@@ -405,43 +438,24 @@ private:
                             const BuildPoint* __restrict B, std::size_t b0, std::size_t b1, real dt,
                             real& d2) noexcept {
         const real half = 0.5 * dt;
-        real m2 = d2;
+        std::int64_t m2 = order_bits(d2);
         unsigned bad = 0;
-        // in blocks: the largest displacement is taken after each (a max is no reduction
-        // the vectorizer takes without -ffinite-math-only)
-        constexpr std::size_t block = 64;
-        alignas(64) real e2s[block];
-        for (std::size_t c0 = b0; c0 < b1; c0 += block) {
-            const std::size_t c1 = std::min(b1, c0 + block);
-            for (std::size_t b = c0; b < c1; ++b) {
-                const real ax = I[2 * b] * F[2 * b], ay = I[2 * b] * F[2 * b + 1];
-                const real alpha = I[2 * b + 1] * T[b];
-                const real vx = V[2 * b] + dt * ax, vy = V[2 * b + 1] + dt * ay;
-                const real w = Wo[b] + dt * alpha;
-                VO[2 * b] = vx;
-                VO[2 * b + 1] = vy;
-                WO[b] = w;
-                KO[b].vx = static_cast<float>(half * ax);
-                KO[b].vy = static_cast<float>(half * ay);
-                KO[b].w = static_cast<float>(half * alpha);
-                const real dx = dt * vx, dy = dt * vy;
-                const real x = X[2 * b] + dx, y = X[2 * b + 1] + dy;
-                const real th = Th[b] + dt * w;
-                XO[2 * b] = x;
-                XO[2 * b + 1] = y;
-                TO[b] = th;
-                // advance()'s two tests: a non-finite sum (NaN fails the comparison), a
-                // move longer than the radius
-                const real sum = x + y + vx + vy + w + th;
-                bad |= unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
-                       unsigned(dx * dx + dy * dy > R[b] * R[b]);
-                const real ex = x - static_cast<real>(B[b].x()), ey = y - static_cast<real>(B[b].y());
-                e2s[b - c0] = ex * ex + ey * ey;
-            }
-            for (std::size_t k = 0; k < c1 - c0; ++k) m2 = std::max(m2, e2s[k]);
+        for (std::size_t b = b0; b < b1; ++b) {
+            const DiscUpdate u = disc_update(F, I, V, X, T, Wo, Th, b, dt);
+            VO[2 * b] = u.vx;
+            VO[2 * b + 1] = u.vy;
+            WO[b] = u.w;
+            store_kick(KO[b], u, half);
+            XO[2 * b] = u.x;
+            XO[2 * b + 1] = u.y;
+            TO[b] = u.th;
+            bad |= disc_fault(u, R[b] * R[b]);
+            const real ex = u.x - static_cast<real>(B[b].x()), ey = u.y - static_cast<real>(B[b].y());
+            const std::int64_t e2 = order_bits(ex * ex + ey * ey);
+            m2 = m2 < e2 ? e2 : m2;
         }
         if (bad) return false;
-        d2 = m2;
+        d2 = std::bit_cast<real>(m2);
         return true;
     }
 

@@ -67,6 +67,12 @@ struct Particles {
     /// the integrator's update in place (integrator.hpp), which reads it; a new body, a
     /// restore and the update on copies make it unknown (a renumbering keeps it).
     real extent = std::numeric_limits<real>::infinity();
+    /// While the extent is finite, also known (the update in place takes them when it
+    /// finds the extent unknown): the largest 1/m and 1/I and the smallest radius over the
+    /// bodies. Only a new body or a restore changes those, and both make the extent unknown.
+    real max_inverse_mass = std::numeric_limits<real>::infinity();
+    real max_inverse_inertia = std::numeric_limits<real>::infinity();
+    real min_radius = 0;
 
     [[nodiscard]] std::size_t body_count() const noexcept { return bodies.size(); }
     [[nodiscard]] std::size_t pebble_count() const noexcept { return implicit ? bodies.size() : pebbles.size(); }
