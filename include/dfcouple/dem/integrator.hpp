@@ -186,7 +186,9 @@ private:
                            !any([&](std::size_t b0, std::size_t b1) {
                                return quick_test(F, V, T, W, b0, b1, dt_im, dt_jm, qlim, slim);
                            });
-        if (!quick && any([&](std::size_t b0, std::size_t b1) { return full_test(F, I, V, X, T, W, Th, R, b0, b1, dt); }))
+        if (!quick && any([&](std::size_t b0, std::size_t b1) {
+                return full_test(F, I, V, X, T, W, Th, R, b0, b1, dt);
+            }))
             return false;
         // the update in place (no body can fail now), with the largest squared
         // displacement since the build and the new extent
@@ -247,7 +249,8 @@ private:
                                              std::size_t b1, real dt_im, real dt_jm, real qlim, real slim) noexcept {
         unsigned bad = 0;
         for (std::size_t b = b0; b < b1; ++b) {
-            const real q = std::abs(V[2 * b]) + std::abs(V[2 * b + 1]) + dt_im * (std::abs(F[2 * b]) + std::abs(F[2 * b + 1]));
+            const real q =
+                std::abs(V[2 * b]) + std::abs(V[2 * b + 1]) + dt_im * (std::abs(F[2 * b]) + std::abs(F[2 * b + 1]));
             const real p = std::abs(Wo[b]) + dt_jm * std::abs(T[b]);
             bad |= unsigned(!(q <= qlim)) | unsigned(!(q + p <= slim));
         }
@@ -288,7 +291,8 @@ private:
     /// or a move longer than sqrt(rr). 1 when at fault.
     [[gnu::always_inline]] static inline unsigned disc_fault(const DiscUpdate& u, real rr) noexcept {
         const real sum = u.x + u.y + u.vx + u.vy + u.w + u.th;
-        return unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) | unsigned(u.dx * u.dx + u.dy * u.dy > rr);
+        return unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
+               unsigned(u.dx * u.dx + u.dy * u.dy > rr);
     }
     /// The half-step kick of an update (Kick).
     [[gnu::always_inline]] static inline void store_kick(Kick& k, const DiscUpdate& u, real half) noexcept {
