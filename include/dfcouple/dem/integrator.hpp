@@ -294,11 +294,23 @@ private:
         return unsigned(!(std::abs(sum) <= std::numeric_limits<real>::max())) |
                unsigned(u.dx * u.dx + u.dy * u.dy > rr);
     }
-    /// The half-step kick of an update (Kick).
-    [[gnu::always_inline]] static inline void store_kick(Kick& k, const DiscUpdate& u, real half) noexcept {
-        k.vx = static_cast<float>(half * u.ax);
-        k.vy = static_cast<float>(half * u.ay);
-        k.w = static_cast<float>(half * u.alpha);
+    /// An update of body b written into arrays (the particles' own, or the copies): the
+    /// velocity, spin, half-step kick (Kick), position and angle. The squared distance
+    /// from its build point B, the largest displacement's measure, is returned.
+    [[gnu::always_inline]] static inline real store_update(const DiscUpdate& u, std::size_t b, real half, real* V,
+                                                           real* Wo, Kick* K, real* X, real* Th,
+                                                           const BuildPoint* B) noexcept {
+        V[2 * b] = u.vx;
+        V[2 * b + 1] = u.vy;
+        Wo[b] = u.w;
+        K[b].vx = static_cast<float>(half * u.ax);
+        K[b].vy = static_cast<float>(half * u.ay);
+        K[b].w = static_cast<float>(half * u.alpha);
+        X[2 * b] = u.x;
+        X[2 * b + 1] = u.y;
+        Th[b] = u.th;
+        const real ex = u.x - static_cast<real>(B[b].x()), ey = u.y - static_cast<real>(B[b].y());
+        return ex * ex + ey * ey;
     }
     /// The bits of a value >= +0 as an integer: their order is the values' (a max of them
     /// is an integer reduction the vectorizer takes; of doubles it takes none without
@@ -340,15 +352,7 @@ private:
             const std::size_t c0 = c1 - std::min(block, c1 - b0);
             for (std::size_t b = c0; b < c1; ++b) {
                 const DiscUpdate u = disc_update(F, I, V, X, T, Wo, Th, b, dt);
-                V[2 * b] = u.vx;
-                V[2 * b + 1] = u.vy;
-                Wo[b] = u.w;
-                store_kick(K[b], u, half);
-                X[2 * b] = u.x;
-                X[2 * b + 1] = u.y;
-                Th[b] = u.th;
-                const real ex = u.x - static_cast<real>(B[b].x()), ey = u.y - static_cast<real>(B[b].y());
-                const std::int64_t e2 = order_bits(ex * ex + ey * ey);
+                const std::int64_t e2 = order_bits(store_update(u, b, half, V, Wo, K, X, Th, B));
                 const std::int64_t es = order_bits(std::abs(u.x) + std::abs(u.y) + std::abs(u.th));
                 m2 = m2 < e2 ? e2 : m2;
                 ext = ext < es ? es : ext;
@@ -446,16 +450,8 @@ private:
         unsigned bad = 0;
         for (std::size_t b = b0; b < b1; ++b) {
             const DiscUpdate u = disc_update(F, I, V, X, T, Wo, Th, b, dt);
-            VO[2 * b] = u.vx;
-            VO[2 * b + 1] = u.vy;
-            WO[b] = u.w;
-            store_kick(KO[b], u, half);
-            XO[2 * b] = u.x;
-            XO[2 * b + 1] = u.y;
-            TO[b] = u.th;
+            const std::int64_t e2 = order_bits(store_update(u, b, half, VO, WO, KO, XO, TO, B));
             bad |= disc_fault(u, R[b] * R[b]);
-            const real ex = u.x - static_cast<real>(B[b].x()), ey = u.y - static_cast<real>(B[b].y());
-            const std::int64_t e2 = order_bits(ex * ex + ey * ey);
             m2 = m2 < e2 ? e2 : m2;
         }
         if (bad) return false;
