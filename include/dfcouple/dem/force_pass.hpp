@@ -233,6 +233,10 @@ private:
     static void open(const Particles& P, const PassSetup<Law>& s, Pair& c, std::uint8_t& flags, const Vec2& d, real d2,
                      const ForceSink& K) noexcept {
         if (d2 > 0 && s.timing) release(P, *s.law, c, d, std::sqrt(d2), K);
+        clear(c, flags);
+    }
+    /// An open pair's all-zero record (state, flags, shear force).
+    static void clear(Pair& c, std::uint8_t& flags) noexcept {
         c.s = law_state{};
         flags = 0;
         set_shear_force<Law>(c, 0);
@@ -392,23 +396,41 @@ private:
         (Banded ? out.s(b.jb[h]) : S[b.jb[h]]).add(kn, ks, n, -b.sj[h] * n, 2);
     }
 
-    /// sqrt of v[0, n) in place: four lanes at a time with AVX (correctly rounded, as
-    /// std::sqrt, which the vectorizer does not take while sqrt may set errno).
-    static void sqrt_lanes(real* v, std::size_t n) noexcept {
+    /// 1/sqrt of v[0, n) into inv: with AVX-512, eight lanes at a time from the 14-bit
+    /// estimate and two Newton steps (within a few units in the last place: the frame
+    /// then needs no square root and no division, whose latencies bound the loop); else
+    /// the division of the correctly rounded square root, four at a time with AVX (the
+    /// vectorizer does not take std::sqrt, which may set errno). Every lane of a build
+    /// takes the same operations, the last partial group masked.
+    static void rsqrt_lanes(const real* v, real* inv, std::size_t n) noexcept {
         std::size_t k = 0;
-#if defined(__AVX__)
-        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(v + k, _mm256_sqrt_pd(_mm256_loadu_pd(v + k)));
+#if defined(__AVX512F__)
+        const __m512d c15 = _mm512_set1_pd(1.5), c05 = _mm512_set1_pd(0.5);
+        for (; k < n; k += 8) {
+            const __mmask8 m = n - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (n - k)) - 1);
+            const __m512d a = _mm512_maskz_loadu_pd(m, v + k);
+            const __m512d ha = _mm512_mul_pd(a, c05);
+            __m512d y = _mm512_maskz_rsqrt14_pd(m, a);  // (the maskz form: g++ 12 warns of the other's pass-through)
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(ha, y), y, c15));
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(ha, y), y, c15));
+            _mm512_mask_storeu_pd(inv + k, m, y);
+        }
+#elif defined(__AVX__)
+        const __m256d one = _mm256_set1_pd(1);
+        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(inv + k, _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_loadu_pd(v + k))));
 #endif
-        for (; k < n; ++k) v[k] = std::sqrt(v[k]);
+        for (; k < n; ++k) inv[k] = 1 / std::sqrt(v[k]);
     }
 
     /// The disc pass of discs() for a law with force_in_frame, without the extras (the
     /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates sifted as there; the
     /// touching ones' data gathered into arrays of one field each (structure of arrays),
-    /// their contact frames computed over those arrays by the compiler's vectorizer (the
-    /// square roots four at a time, sqrt_lanes), then the law and the sums contact by
-    /// contact. The same operations as discs() per contact; the vectorized dot products
-    /// may contract to fused multiply-adds where discs()' do not (rounding only).
+    /// their contact frames computed over those arrays by the compiler's vectorizer (from
+    /// the reciprocal distances, rsqrt_lanes), then the law and the sums contact by
+    /// contact. discs()' operations per contact, but for the normal and distance taken
+    /// from 1/|d| (with AVX-512 not correctly rounded: a few units in the last place) and
+    /// fused multiply-adds in the vectorized dot products (rounding only). A release is
+    /// never corrected for its timing here (no extras).
     template <bool Banded, bool Stiff>
     [[gnu::noinline]] static std::size_t lanes(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s,
                                                std::size_t c0, std::size_t c1, const ForceSink& sink) noexcept {
@@ -431,7 +453,7 @@ private:
         // the touching pairs of a block, one array per field: inputs (d, r, the relative
         // velocity at the pass and the spins with their kicks, the displacements, masses)
         alignas(64) real dx[block], dy[block], ri[block], rj[block], dvx[block], dvy[block], wi[block], wj[block];
-        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], dist[block];
+        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], dist[block], inv[block];
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
@@ -463,8 +485,10 @@ private:
                 ri[nh] = a;
                 rj[nh] = b;
                 nh += touch;
+                // a release: no timing correction on this path (open() without a call,
+                // which would make the loop keep its pointers and d on the stack)
                 if (unsigned(flags & touching_bit) > touch) [[unlikely]]
-                    open(P, s, PC[q], FL[q], d, d2, sink);
+                    clear(PC[q], FL[q]);
             }
             // gather the rest
             const auto gather = [&](auto velocities) {
@@ -497,13 +521,13 @@ private:
                 gather(std::true_type{});
             else
                 gather(std::false_type{});
-            sqrt_lanes(dist, nh);
+            rsqrt_lanes(dist, inv, nh);
             // the frames, vectorized
             for (std::size_t h = 0; h < nh; ++h) {
-                const real r = dist[h];
                 // two coincident centres: the normal is +x from the pair's first disc
-                const bool apart = r > 0;
-                const real n0 = apart ? dx[h] / r : real(1), n1 = apart ? dy[h] / r : real(0);
+                const bool apart = dist[h] > 0;
+                const real r = apart ? dist[h] * inv[h] : real(0);
+                const real n0 = apart ? dx[h] * inv[h] : real(1), n1 = apart ? dy[h] * inv[h] : real(0);
                 const real reach = ri[h] + rj[h];
                 const real o = reach - r;
                 const real a = ri[h] - 0.5 * o, b = rj[h] - 0.5 * o;
