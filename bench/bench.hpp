@@ -200,6 +200,18 @@ struct Record {
     }
 };
 
+/// The compiler that built the bench ("clang++ 14.0.6", "g++ 12.2.0"): the speed of a
+/// header-only library is its user's compiler's, so every line says which it was.
+[[nodiscard]] inline std::string compiler() {
+#if defined(__clang__)
+    return fmt::format("clang++ {}.{}.{}", __clang_major__, __clang_minor__, __clang_patchlevel__);
+#elif defined(__GNUC__)
+    return fmt::format("g++ {}.{}.{}", __GNUC__, __GNUC_MINOR__, __GNUC_PATCHLEVEL__);
+#else
+    return "unknown";
+#endif
+}
+
 /// The standard fields of `r`, in the documented order; add extras to the result.
 [[nodiscard]] inline JsonLine record(const Record& r) {
     JsonLine j;
@@ -211,7 +223,8 @@ struct Record {
         .add("loop_s", r.loop_s)
         .add("wall_s", r.wall_s)
         .add("rate", r.rate())
-        .add("error", r.error);
+        .add("error", r.error)
+        .add("compiler", compiler());
     if (quick()) j.add("quick", true);  // full runs keep their lines as they were
     return j;
 }
@@ -234,7 +247,8 @@ struct Record {
         .add_null("error")
         .add("peer", peer.code)
         .add("ours_rate", ro)
-        .add("peer_rate", rp);
+        .add("peer_rate", rp)
+        .add("compiler", compiler());
     if (quick()) j.add("quick", true);
     return j;
 }

@@ -21,7 +21,11 @@
 # DFCOUPLE_DENSE_STEPS, DFCOUPLE_DENSE_160K=1: see docs/bench.md.
 # OMP_NUM_THREADS defaults to 1 (what the benches report as "threads" when it
 # is unset); DFCOUPLE_JOBS (default 2) sets the build's parallelism;
-# DFCOUPLE_WERROR (default ON) is passed to CMake.
+# DFCOUPLE_WERROR (default ON) is passed to CMake. DFCOUPLE_BENCH_CXX names the
+# compiler (default clang++ when there is one, which the DEM pair pass runs faster
+# under than g++ 12: docs/performance.md; else CMake's default); the benches record it
+# in every line ("compiler"). A build directory configured with another compiler is
+# configured afresh.
 # Exits non-zero if any bench failed to build or run.
 set -euo pipefail
 
@@ -47,6 +51,25 @@ for arg in "$@"; do
 done
 
 bash "$ROOT/scripts/setup.sh"
+
+# the benches' compiler: DFCOUPLE_BENCH_CXX, else clang++ when installed, else CMake's
+cxx="${DFCOUPLE_BENCH_CXX:-}"
+if [[ -z "$cxx" ]] && command -v clang++ >/dev/null 2>&1; then cxx="$(command -v clang++)"; fi
+compiler_args=()
+if [[ -n "$cxx" ]]; then
+  if ! command -v "$cxx" >/dev/null 2>&1; then
+    echo "bench.sh: DFCOUPLE_BENCH_CXX='$cxx' is not a compiler on PATH" >&2
+    exit 2
+  fi
+  cxx="$(command -v "$cxx")"
+  compiler_args=(-DCMAKE_CXX_COMPILER="$cxx")
+  # CMake keeps a build directory's compiler: one configured with another starts afresh
+  if [[ -f "$BUILD/CMakeCache.txt" ]] &&
+    ! grep -qx "CMAKE_CXX_COMPILER:[A-Z]*=$cxx" "$BUILD/CMakeCache.txt"; then
+    echo "bench.sh: $BUILD was configured with another compiler; configuring it afresh for $cxx" >&2
+    rm -rf "$BUILD/CMakeCache.txt" "$BUILD/CMakeFiles"
+  fi
+fi
 
 names=()
 all_benches=0
@@ -97,7 +120,7 @@ done
     -DDFCOUPLE_BUILD_TESTS=OFF \
     -DDFCOUPLE_BUILD_EXAMPLES=OFF \
     -DDFCOUPLE_BUILD_BENCH=ON \
-    -DDFCOUPLE_WERROR="${DFCOUPLE_WERROR:-ON}"
+    -DDFCOUPLE_WERROR="${DFCOUPLE_WERROR:-ON}" "${compiler_args[@]}"
   if ((all_benches)); then
     # the default target is every bench (tests and examples are off): built in parallel,
     # where a list of --target goals is built one after another (CMake's top-level
