@@ -422,6 +422,49 @@ private:
         for (; k < n; ++k) inv[k] = 1 / std::sqrt(v[k]);
     }
 
+    /// Candidates in a block of lanes().
+    static constexpr std::size_t lane_block = 64;
+    /// What the sift of a lanes() block keeps of each touching candidate, at the next
+    /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block.
+    struct Sifted {
+        alignas(64) real dx[lane_block], dy[lane_block], d2[lane_block], ri[lane_block], rj[lane_block];
+        index_t ib[lane_block], jb[lane_block];
+        std::uint8_t hit[lane_block];
+    };
+
+    /// The sift of lanes(): candidates [q0, q1) (at most lane_block) into `o` without a
+    /// branch on the (unpredictable) outcome, every candidate written at the next free
+    /// place, which only a touching one advances; the touching count. A pair that
+    /// touched at the last pass and does not now is cleared (this path has no timing
+    /// correction). Its own function, so that its pointers stay in registers (in the
+    /// long body of lanes() they were reloaded from the stack for every candidate).
+    [[gnu::noinline]] static std::size_t sift(Pair* PC, std::uint8_t* FL, const Vec2* X, const real* R, std::size_t q0,
+                                              std::size_t q1, Sifted& o) noexcept {
+        std::size_t nh = 0;
+        for (std::size_t q = q0; q < q1; ++q) {
+            const Pair& c = PC[q];
+            const index_t i = c.i, j = c.j;
+            const Vec2 d = X[j] - X[i];
+            const real a = R[i], b = R[j];
+            const real reach = a + b;
+            const real d2 = d.squaredNorm();
+            const std::uint8_t flags = FL[q];
+            const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
+            o.hit[nh] = static_cast<std::uint8_t>(q - q0);
+            o.ib[nh] = i;
+            o.jb[nh] = j;
+            o.dx[nh] = d.x();
+            o.dy[nh] = d.y();
+            o.d2[nh] = d2;
+            o.ri[nh] = a;
+            o.rj[nh] = b;
+            nh += touch;
+            if (unsigned(flags & touching_bit) > touch) [[unlikely]]
+                clear(PC[q], FL[q]);
+        }
+        return nh;
+    }
+
     /// The disc pass of discs() for a law with force_in_frame, without the extras (the
     /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates sifted as there; the
     /// touching ones' data gathered into arrays of one field each (structure of arrays),
@@ -448,48 +491,26 @@ private:
         const law_params law = *s.law;
         const real dt = P.last_dt, scale = D.scale;
         std::size_t crossed = no_pair;
-        constexpr std::size_t block = 64;
-        std::uint8_t hit[block];
-        // the touching pairs of a block, one array per field: inputs (d, r, the relative
-        // velocity at the pass and the spins with their kicks, the displacements, masses)
-        alignas(64) real dx[block], dy[block], ri[block], rj[block], dvx[block], dvy[block], wi[block], wj[block];
-        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], dist[block], inv[block];
+        constexpr std::size_t block = lane_block;
+        // the touching pairs of a block, one array per field: inputs (the sift's: d,
+        // |d|^2, r, bodies; the relative velocity at the pass and the spins with their
+        // kicks, the displacements, masses)
+        Sifted sf;
+        std::uint8_t* hit = sf.hit;
+        real *dx = sf.dx, *dy = sf.dy, *ri = sf.ri, *rj = sf.rj, *dist = sf.d2;
+        index_t *ib = sf.ib, *jb = sf.jb;
+        alignas(64) real dvx[block], dvy[block], wi[block], wj[block];
+        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], inv[block];
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
         // a lane law's shear forces (old, then new) and forces
         [[maybe_unused]] alignas(64) real shear[block], fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
-        index_t ib[block], jb[block];
         [[maybe_unused]] const BlockFrames frames{ib, jb, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
             const std::size_t q1 = std::min(c1, q0 + block);
-            std::size_t nh = 0;
-            // the sift also keeps each candidate's d, |d|^2, radii and bodies at the next
-            // free place (a miss is overwritten by the next candidate: no branch)
-            for (std::size_t q = q0; q < q1; ++q) {
-                const Pair& c = PC[q];
-                const index_t i = c.i, j = c.j;
-                const Vec2 d = X[j] - X[i];
-                const real a = R[i], b = R[j];
-                const real reach = a + b;
-                const real d2 = d.squaredNorm();
-                const std::uint8_t flags = FL[q];
-                const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
-                hit[nh] = static_cast<std::uint8_t>(q - q0);
-                ib[nh] = i;
-                jb[nh] = j;
-                dx[nh] = d.x();
-                dy[nh] = d.y();
-                dist[nh] = d2;
-                ri[nh] = a;
-                rj[nh] = b;
-                nh += touch;
-                // a release: no timing correction on this path (open() without a call,
-                // which would make the loop keep its pointers and d on the stack)
-                if (unsigned(flags & touching_bit) > touch) [[unlikely]]
-                    clear(PC[q], FL[q]);
-            }
+            const std::size_t nh = sift(PC, FL, X, R, q0, q1, sf);
             // gather the rest
             const auto gather = [&](auto velocities) {
                 for (std::size_t h = 0; h < nh; ++h) {
