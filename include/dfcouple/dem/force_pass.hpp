@@ -494,18 +494,22 @@ private:
         constexpr std::size_t block = lane_block;
         // the touching pairs of a block, one array per field: inputs (the sift's: d,
         // |d|^2, r, bodies; the relative velocity at the pass and the spins with their
-        // kicks, the displacements, masses)
-        Sifted sf;
+        // kicks, the displacements, masses). The vectorized loops run over whole groups
+        // of eight lanes (no scalar remainder); the lanes past the block's touching ones
+        // hold data of earlier candidates, or the zeros the arrays start with, and their
+        // results are never read.
+        static_assert(block % 8 == 0);
+        Sifted sf{};
         std::uint8_t* hit = sf.hit;
         real *dx = sf.dx, *dy = sf.dy, *ri = sf.ri, *rj = sf.rj, *dist = sf.d2;
         index_t *ib = sf.ib, *jb = sf.jb;
-        alignas(64) real dvx[block], dvy[block], wi[block], wj[block];
-        alignas(64) real ux[block], uy[block], ti[block], tj[block], mi[block], mj[block], inv[block];
+        alignas(64) real dvx[block]{}, dvy[block]{}, wi[block]{}, wj[block]{};
+        alignas(64) real ux[block]{}, uy[block]{}, ti[block]{}, tj[block]{}, mi[block]{}, mj[block]{}, inv[block]{};
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
         // a lane law's shear forces (old, then new) and forces
-        [[maybe_unused]] alignas(64) real shear[block], fxs[block], fys[block];
+        [[maybe_unused]] alignas(64) real shear[block]{}, fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
         [[maybe_unused]] const BlockFrames frames{ib, jb, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
@@ -542,9 +546,10 @@ private:
                 gather(std::true_type{});
             else
                 gather(std::false_type{});
-            rsqrt_lanes(dist, inv, nh);
+            const std::size_t nv = (nh + 7) & ~std::size_t(7);  // whole groups of eight
+            rsqrt_lanes(dist, inv, nv);
             // the frames, vectorized
-            for (std::size_t h = 0; h < nh; ++h) {
+            for (std::size_t h = 0; h < nv; ++h) {
                 // two coincident centres: the normal is +x from the pair's first disc
                 const bool apart = dist[h] > 0;
                 const real r = apart ? dist[h] * inv[h] : real(0);
@@ -570,7 +575,7 @@ private:
             // the law over the block's arrays, when it has that form (lane_law)
             if constexpr (lane_law<Law>) {
                 for (std::size_t h = 0; h < nh; ++h) shear[h] = PC[q0 + hit[h]].s.shear;
-                Law::force_lanes(law, nh, ov, vn, us, me, nx, ny, shear, fxs, fys);
+                Law::force_lanes(law, nv, ov, vn, us, me, nx, ny, shear, fxs, fys);
             }
             // the law (else) and the sums, in list order
             for (std::size_t h = 0; h < nh; ++h) {

@@ -25,7 +25,9 @@ inline constexpr bool has_energy = hooks::has_energy<Law>;
 /// contacts [0, n) their force (fx, fy) and their new shear force in `shear` (read as
 /// the old), the operations of force_in_frame() contact by contact (in a loop the
 /// compiler vectorizes; rounding may differ by fused multiply-adds). Its state is its
-/// shear force alone.
+/// shear force alone. n is a multiple of 8: the disc pass pads its touching pairs to
+/// whole groups of eight with lanes of any finite data, or NaN (a zero mass), whose
+/// results it never reads; so a law must not trap on them.
 template <class Law>
 concept lane_law = requires(const typename Law::params& p, std::size_t n, const real* a, real* b) {
     Law::force_lanes(p, n, a, a, a, a, a, a, b, b, b);
