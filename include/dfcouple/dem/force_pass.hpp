@@ -34,6 +34,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -371,7 +372,7 @@ private:
     /// What add_stiffness() reads of a lanes() block: its bodies, frames (overlap, normal,
     /// arms, m_eff, r_eff) and the gathered velocities, spins and displacements.
     struct BlockFrames {
-        const index_t *ib, *jb;
+        const index_t* ij;  ///< the bodies of lane h at 2h, 2h + 1
         const real *ov, *nx, *ny, *si, *sj, *me, *re;
         const real *dvx, *dvy, *wi, *wj, *ux, *uy, *ti, *tj;
         real scale, dt;
@@ -392,8 +393,9 @@ private:
         k.radius = b.re[h];
         k.dt = b.dt;
         const real kn = Law::normal_stiffness(law, k), ks = shear_stiffness_of<Law>(law, k);
-        S[b.ib[h]].add(kn, ks, n, b.si[h] * n, 2);
-        (Banded ? out.s(b.jb[h]) : S[b.jb[h]]).add(kn, ks, n, -b.sj[h] * n, 2);
+        const index_t bi = b.ij[2 * h], bj = b.ij[2 * h + 1];
+        S[bi].add(kn, ks, n, b.si[h] * n, 2);
+        (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -b.sj[h] * n, 2);
     }
 
     /// 1/sqrt of v[0, n) into inv: with AVX-512, eight lanes at a time from the 14-bit
@@ -428,7 +430,7 @@ private:
     /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block.
     struct Sifted {
         alignas(64) real dx[lane_block], dy[lane_block], d2[lane_block], ri[lane_block], rj[lane_block];
-        index_t ib[lane_block], jb[lane_block];
+        index_t ij[2 * lane_block];  ///< the pair's bodies (i, j) of lane h at 2h, 2h + 1: one 8-byte copy
         std::uint8_t hit[lane_block];
     };
 
@@ -442,8 +444,11 @@ private:
                                               std::size_t q1, Sifted& o) noexcept {
         std::size_t nh = 0;
         for (std::size_t q = q0; q < q1; ++q) {
-            const Pair& c = PC[q];
-            const index_t i = c.i, j = c.j;
+            static_assert(offsetof(Pair, i) == 0 && offsetof(Pair, j) == sizeof(index_t));
+            // the pair's bodies in one 8-byte copy (i then j, as PairContact lays them out)
+            std::uint64_t bodies;
+            std::memcpy(&bodies, &PC[q], sizeof bodies);
+            const index_t i = PC[q].i, j = PC[q].j;
             const Vec2 d = X[j] - X[i];
             const real a = R[i], b = R[j];
             const real reach = a + b;
@@ -451,8 +456,7 @@ private:
             const std::uint8_t flags = FL[q];
             const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
             o.hit[nh] = static_cast<std::uint8_t>(q - q0);
-            o.ib[nh] = i;
-            o.jb[nh] = j;
+            std::memcpy(o.ij + 2 * nh, &bodies, sizeof bodies);
             o.dx[nh] = d.x();
             o.dy[nh] = d.y();
             o.d2[nh] = d2;
@@ -502,7 +506,7 @@ private:
         Sifted sf{};
         std::uint8_t* hit = sf.hit;
         real *dx = sf.dx, *dy = sf.dy, *ri = sf.ri, *rj = sf.rj, *dist = sf.d2;
-        index_t *ib = sf.ib, *jb = sf.jb;
+        const index_t* ij = sf.ij;
         alignas(64) real dvx[block]{}, dvy[block]{}, wi[block]{}, wj[block]{};
         alignas(64) real ux[block]{}, uy[block]{}, ti[block]{}, tj[block]{}, mi[block]{}, mj[block]{}, inv[block]{};
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
@@ -511,14 +515,14 @@ private:
         // a lane law's shear forces (old, then new) and forces
         [[maybe_unused]] alignas(64) real shear[block]{}, fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
-        [[maybe_unused]] const BlockFrames frames{ib, jb, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
+        [[maybe_unused]] const BlockFrames frames{ij, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
             const std::size_t q1 = std::min(c1, q0 + block);
             const std::size_t nh = sift(PC, FL, X, R, q0, q1, sf);
             // gather the rest
             const auto gather = [&](auto velocities) {
                 for (std::size_t h = 0; h < nh; ++h) {
-                    const index_t bi = ib[h], bj = jb[h];
+                    const index_t bi = ij[2 * h], bj = ij[2 * h + 1];
                     const Vec2 dV = V[bj] - V[bi];
                     const Vec2 dv = dV + (K[bj].v() - K[bi].v());
                     dvx[h] = dv.x();
@@ -586,7 +590,7 @@ private:
                 if constexpr (lane_law<Law>) {
                     const Vec2 f(fxs[h], fys[h]);
                     const real cn = nx[h] * f.y() - ny[h] * f.x();
-                    out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
+                    out.contact_on_normal<Banded>(ij[2 * h], si[h], ij[2 * h + 1], sj[h], cn, f);
                     c.s.shear = shear[h];
                     FL[q] = touching_bit;
                     if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, frames);
@@ -605,7 +609,7 @@ private:
                 const ContactForce cf = Law::force_in_frame(law, c.s, fr);
                 const Vec2 f = cf.force;
                 const real cn = nx[h] * f.y() - ny[h] * f.x();
-                out.contact_on_normal<Banded>(ib[h], si[h], jb[h], sj[h], cn, f);
+                out.contact_on_normal<Banded>(ij[2 * h], si[h], ij[2 * h + 1], sj[h], cn, f);
                 if constexpr (Stiff) add_stiffness<Banded>(law, S, out, h, frames);
                 FL[q] = touching_bit;
                 set_shear_force<Law>(c, cf.shear);
