@@ -424,8 +424,11 @@ private:
         for (; k < n; ++k) inv[k] = 1 / std::sqrt(v[k]);
     }
 
-    /// Candidates in a block of lanes().
-    static constexpr std::size_t lane_block = 64;
+    /// Candidates in a block of lanes() (a byte holds a place in it). 128: about 75 touching
+    /// ones, whose arrays (30 kB) stay in the first-level cache; 0.99 of the step against 64
+    /// with clang++ 14, 1.02 for 32.
+    static constexpr std::size_t lane_block = 128;
+    static_assert(lane_block <= 256 && lane_block % 8 == 0);
     /// What the sift of a lanes() block keeps of each touching candidate, at the next
     /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block.
     struct Sifted {
@@ -502,7 +505,6 @@ private:
         // of eight lanes (no scalar remainder); the lanes past the block's touching ones
         // hold data of earlier candidates, or the zeros the arrays start with, and their
         // results are never read.
-        static_assert(block % 8 == 0);
         Sifted sf{};
         std::uint8_t* hit = sf.hit;
         real *dx = sf.dx, *dy = sf.dy, *ri = sf.ri, *rj = sf.rj, *dist = sf.d2;
