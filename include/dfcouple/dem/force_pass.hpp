@@ -446,6 +446,10 @@ private:
     [[gnu::noinline]] static std::size_t sift(Pair* PC, std::uint8_t* FL, const Vec2* X, const real* R, std::size_t q0,
                                               std::size_t q1, Sifted& o) noexcept {
         std::size_t nh = 0;
+        // unrolled twice by clang++ (0.98 of the step; g++ 12 gains nothing from it)
+#if defined(__clang__)
+#pragma clang loop unroll_count(2)
+#endif
         for (std::size_t q = q0; q < q1; ++q) {
             static_assert(offsetof(Pair, i) == 0 && offsetof(Pair, j) == sizeof(index_t));
             // the pair's bodies in one 8-byte copy (i then j, as PairContact lays them out)
