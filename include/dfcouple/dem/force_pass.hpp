@@ -430,9 +430,11 @@ private:
     static constexpr std::size_t lane_block = 128;
     static_assert(lane_block <= 256 && lane_block % 8 == 0);
     /// What the sift of a lanes() block keeps of each touching candidate, at the next
-    /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block.
+    /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block (and
+    /// for a lane law the shear force, read with the bodies while the pair is in cache).
     struct Sifted {
         alignas(64) real dx[lane_block], dy[lane_block], d2[lane_block], ri[lane_block], rj[lane_block];
+        alignas(64) real shear[lane_block];  ///< a lane law's shear force at the last pass
         index_t ij[2 * lane_block];  ///< the pair's bodies (i, j) of lane h at 2h, 2h + 1: one 8-byte copy
         std::uint8_t hit[lane_block];
     };
@@ -469,6 +471,7 @@ private:
             o.d2[nh] = d2;
             o.ri[nh] = a;
             o.rj[nh] = b;
+            if constexpr (lane_law<Law>) o.shear[nh] = PC[q].s.shear;
             nh += touch;
             if (unsigned(flags & touching_bit) > touch) [[unlikely]]
                 clear(PC[q], FL[q]);
@@ -519,7 +522,8 @@ private:
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
         // a lane law's shear forces (old, then new) and forces
-        [[maybe_unused]] alignas(64) real shear[block]{}, fxs[block], fys[block];
+        [[maybe_unused]] real* shear = sf.shear;
+        [[maybe_unused]] alignas(64) real fxs[block], fys[block];
         alignas(64) std::int64_t through[block];
         [[maybe_unused]] const BlockFrames frames{ij, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
@@ -584,7 +588,6 @@ private:
             }
             // the law over the block's arrays, when it has that form (lane_law)
             if constexpr (lane_law<Law>) {
-                for (std::size_t h = 0; h < nh; ++h) shear[h] = PC[q0 + hit[h]].s.shear;
                 Law::force_lanes(law, nv, ov, vn, us, me, nx, ny, shear, fxs, fys);
             }
             // the law (else) and the sums, in list order
