@@ -1,7 +1,8 @@
 # dem::Domain's capabilities beyond the contact laws (tests/test_dem_domain.cpp):
 # contact visitor, bonds, servo, energy balance, diagnostics, VTK output, save/restore,
-# 1 vs 2 OpenMP threads, renumbering in bin order, the disc pass against the pebble pass,
-# the cell grid against brute force.
+# 1 vs 2 OpenMP threads, renumbering in bin order, the cell grid against brute force;
+# and (tests/test_dem_paths.cpp) the pair passes against each other: the disc pass
+# against the pebble pass, the vectorized disc pass against the scalar one.
 # include()d by tests/CMakeLists.txt; label dem.
 dfcouple_add_catch(NAME dem.visitor FILTER "[dem][visitor]" LABELS dem)
 dfcouple_add_catch(NAME dem.bonds FILTER "[dem][bonds]" LABELS dem)

@@ -398,30 +398,20 @@ private:
         (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -b.sj[h] * n, 2);
     }
 
-    /// 1/sqrt of v[0, n) into inv: with AVX-512, eight lanes at a time from the 14-bit
-    /// estimate and two Newton steps (within a few units in the last place: the frame
-    /// then needs no square root and no division, whose latencies bound the loop); else
-    /// the division of the correctly rounded square root, four at a time with AVX (the
-    /// vectorizer does not take std::sqrt, which may set errno). Every lane of a build
-    /// takes the same operations, the last partial group masked.
-    static void rsqrt_lanes(const real* v, real* inv, std::size_t n) noexcept {
+    /// sqrt of v[0, n) in place, correctly rounded as std::sqrt (which the vectorizer does
+    /// not take, since it may set errno): eight at a time with AVX-512, four with AVX. The
+    /// frame's distance is the square root itself, as in discs(), and the normal d / |d|.
+    /// (A distance and normal from a refined reciprocal square root, a few units in the
+    /// last place off, were no faster with clang++ and parted the paths: bench/minimal_set
+    /// found them 1e-4 apart on a block packed just touching, where they agree to 1e-14.)
+    static void sqrt_lanes(real* v, std::size_t n) noexcept {
         std::size_t k = 0;
 #if defined(__AVX512F__)
-        const __m512d c15 = _mm512_set1_pd(1.5), c05 = _mm512_set1_pd(0.5);
-        for (; k < n; k += 8) {
-            const __mmask8 m = n - k >= 8 ? __mmask8(0xff) : __mmask8((1u << (n - k)) - 1);
-            const __m512d a = _mm512_maskz_loadu_pd(m, v + k);
-            const __m512d ha = _mm512_mul_pd(a, c05);
-            __m512d y = _mm512_maskz_rsqrt14_pd(m, a);  // (the maskz form: g++ 12 warns of the other's pass-through)
-            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(ha, y), y, c15));
-            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(ha, y), y, c15));
-            _mm512_mask_storeu_pd(inv + k, m, y);
-        }
+        for (; k + 8 <= n; k += 8) _mm512_storeu_pd(v + k, _mm512_sqrt_pd(_mm512_loadu_pd(v + k)));
 #elif defined(__AVX__)
-        const __m256d one = _mm256_set1_pd(1);
-        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(inv + k, _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_loadu_pd(v + k))));
+        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(v + k, _mm256_sqrt_pd(_mm256_loadu_pd(v + k)));
 #endif
-        for (; k < n; ++k) inv[k] = 1 / std::sqrt(v[k]);
+        for (; k < n; ++k) v[k] = std::sqrt(v[k]);
     }
 
     /// Candidates in a block of lanes() (a byte holds a place in it). 128: about 75 touching
@@ -482,12 +472,11 @@ private:
     /// The disc pass of discs() for a law with force_in_frame, without the extras (the
     /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates sifted as there; the
     /// touching ones' data gathered into arrays of one field each (structure of arrays),
-    /// their contact frames computed over those arrays by the compiler's vectorizer (from
-    /// the reciprocal distances, rsqrt_lanes), then the law and the sums contact by
-    /// contact. discs()' operations per contact, but for the normal and distance taken
-    /// from 1/|d| (with AVX-512 not correctly rounded: a few units in the last place) and
-    /// fused multiply-adds in the vectorized dot products (rounding only). A release is
-    /// never corrected for its timing here (no extras).
+    /// their contact frames computed over those arrays by the compiler's vectorizer (the
+    /// square roots eight or four at a time, sqrt_lanes), then the law and the sums
+    /// contact by contact. The same operations as discs() per contact; the vectorized dot
+    /// products may contract to fused multiply-adds where discs()' do not (rounding only).
+    /// A release is never corrected for its timing here (no extras).
     template <bool Banded, bool Stiff>
     [[gnu::noinline]] static std::size_t lanes(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s,
                                                std::size_t c0, std::size_t c1, const ForceSink& sink) noexcept {
@@ -517,7 +506,7 @@ private:
         real *dx = sf.dx, *dy = sf.dy, *ri = sf.ri, *rj = sf.rj, *dist = sf.d2;
         const index_t* ij = sf.ij;
         alignas(64) real dvx[block]{}, dvy[block]{}, wi[block]{}, wj[block]{};
-        alignas(64) real ux[block]{}, uy[block]{}, ti[block]{}, tj[block]{}, mi[block]{}, mj[block]{}, inv[block]{};
+        alignas(64) real ux[block]{}, uy[block]{}, ti[block]{}, tj[block]{}, mi[block]{}, mj[block]{};
         // and the frame (n, overlap, arms, V . n, V . t, du . n, du . t, m_eff, r_eff, crossed)
         alignas(64) real nx[block], ny[block], ov[block], si[block], sj[block], vn[block], vs[block];
         alignas(64) real un[block], us[block], me[block], re[block];
@@ -561,13 +550,13 @@ private:
             else
                 gather(std::false_type{});
             const std::size_t nv = (nh + 7) & ~std::size_t(7);  // whole groups of eight
-            rsqrt_lanes(dist, inv, nv);
+            sqrt_lanes(dist, nv);
             // the frames, vectorized
             for (std::size_t h = 0; h < nv; ++h) {
                 // two coincident centres: the normal is +x from the pair's first disc
-                const bool apart = dist[h] > 0;
-                const real r = apart ? dist[h] * inv[h] : real(0);
-                const real n0 = apart ? dx[h] * inv[h] : real(1), n1 = apart ? dy[h] * inv[h] : real(0);
+                const real r = dist[h];
+                const bool apart = r > 0;
+                const real n0 = apart ? dx[h] / r : real(1), n1 = apart ? dy[h] / r : real(0);
                 const real reach = ri[h] + rj[h];
                 const real o = reach - r;
                 const real a = ri[h] - 0.5 * o, b = rj[h] - 0.5 * o;
