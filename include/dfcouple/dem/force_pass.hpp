@@ -407,7 +407,8 @@ private:
     static void sqrt_lanes(real* v, std::size_t n) noexcept {
         std::size_t k = 0;
 #if defined(__AVX512F__)
-        for (; k + 8 <= n; k += 8) _mm512_storeu_pd(v + k, _mm512_sqrt_pd(_mm512_loadu_pd(v + k)));
+        // (the maskz form: g++ 12 warns of the plain one's undefined pass-through at -O2)
+        for (; k + 8 <= n; k += 8) _mm512_storeu_pd(v + k, _mm512_maskz_sqrt_pd(__mmask8(0xff), _mm512_loadu_pd(v + k)));
 #elif defined(__AVX__)
         for (; k + 4 <= n; k += 4) _mm256_storeu_pd(v + k, _mm256_sqrt_pd(_mm256_loadu_pd(v + k)));
 #endif
