@@ -25,6 +25,18 @@ namespace {
 constexpr double R0 = 0.01, RHO = 2600;
 using test::rel;
 
+/// Twin domains of one law: `a` takes the vectorized disc pass, `b` the scalar one (its
+/// energy books, which change no force, send it there).
+struct Twins {
+    static DomainOptions books() {
+        DomainOptions o;
+        o.energy_accounts = true;
+        return o;
+    }
+    const dem::ViscousHooke::params law{1e6, 5e5, 2000, 0.3};
+    Domain<dem::ViscousHooke> a{law, DomainOptions{}}, b{law, books()};
+};
+
 }  // namespace
 
 TEST_CASE("the disc pass and the pebble pass give the same forces and motion", "[dem][paths]") {
@@ -82,10 +94,9 @@ TEST_CASE("the vectorized disc pass refreshes the stiffness sums as the scalar o
     // the same discs with and without the energy books: without, every pass (the
     // stiffness-refreshing ones too) takes the vectorized path with the law over arrays;
     // with, the scalar disc pass (the books change no force)
-    const dem::ViscousHooke::params law{1e6, 5e5, 2000, 0.3};
-    DomainOptions plain, books;
-    books.energy_accounts = true;
-    Domain<dem::ViscousHooke> a(law, plain), b(law, books);
+    Twins t;
+    Domain<dem::ViscousHooke>& a = t.a;
+    Domain<dem::ViscousHooke>& b = t.b;
     std::mt19937_64 gen(23);
     std::uniform_real_distribution<double> u(-1, 1);
     for (int j = 0; j < 20; ++j)
@@ -128,10 +139,9 @@ TEST_CASE("the vectorized and the scalar disc pass agree on pairs placed just to
     // touching (|d|^2 < reach^2) has an overlap >= 0 in both, and both apply its dashpot
     // (m_eff gamma V.n, some 30 N here) or neither does. (bench/minimal_set compares the
     // two passes on a block packed just touching over a thousand steps.)
-    const dem::ViscousHooke::params law{1e6, 5e5, 2000, 0.3};
-    DomainOptions plain, books;
-    books.energy_accounts = true;
-    Domain<dem::ViscousHooke> a(law, plain), b(law, books);
+    Twins t;
+    Domain<dem::ViscousHooke>& a = t.a;
+    Domain<dem::ViscousHooke>& b = t.b;
     std::mt19937_64 gen(5);
     std::uniform_real_distribution<double> u(0, 1);
     constexpr int pairs = 400;
