@@ -1,5 +1,6 @@
 # The FDM reference domain's tests (label fdm); include()d by tests/CMakeLists.txt.
-# All cases live in tests/test_fdm.cpp and carry the tag [fdm]; long ones also [slow].
+# The cases live in tests/test_fdm.cpp and tests/test_fdm_stability.cpp (tag [fdm][stability])
+# and carry the tag [fdm]; long ones also [slow].
 dfcouple_add_catch(NAME fdm.patch FILTER "[fdm][patch]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.layer FILTER "[fdm][static]" LABELS fdm)
 dfcouple_add_catch(NAME fdm.lame FILTER "[fdm][lame]~[slow]" LABELS fdm)

@@ -17,7 +17,7 @@
 namespace dfcouple::fdm {
 
 /// The constant of the rule, pinned by the measured instability threshold, 1.26 to
-/// 1.98 times the estimate (tests/test_fdm.cpp, "[stability]").
+/// 1.98 times the estimate (tests/test_fdm_stability.cpp, "[stability]").
 inline constexpr real critical_dt_constant = 0.8;
 
 /// A zone's area over its longer diagonal (reference geometry x0): its critical step is
