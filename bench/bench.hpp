@@ -382,7 +382,7 @@ struct InterleavedTimes {
 };
 
 /// The overhead fields of a result line from t: the three medians per step (wall clock
-/// and processor) and both ratios (docs/bench.md, "The coupled block bench").
+/// and processor) and both ratios (docs/bench-coupled.md, "The coupled block bench").
 inline JsonLine& add_overhead(JsonLine& j, const InterleavedTimes& t) {
     j.add("coupled_step_s", median(t.coupled))
         .add("dem_alone_step_s", median(t.discrete))

@@ -2,7 +2,7 @@
 // (dfcouple::Coupler), on the smallest scene of tests/test_coupler.cpp: one disc
 // (m = 1 kg, r = 0.01 m) resting under gravity on a wall whose two end nodes
 // (M = 10 kg each) hang on springs K = 1e4 N/m; contact kn = 1e4 N/m, no damping,
-// no friction. Two families of cases (docs/bench.md has the table):
+// no friction. Two families of cases (docs/bench-coupled.md has the table):
 //
 //   low_mode_n<n>_f<f>   the low mode of the two-body system (stiffness
 //                        [[2K + kn, -kn], [-kn, kn]], masses diag(2M, m)) excited

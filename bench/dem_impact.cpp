@@ -11,7 +11,7 @@
 //       error = max(|v_t' / v_t'exact - 1|, |omega' / omega'exact - 1|) against the
 //       rigid-body impulse solution v_t' = v_t - mu (1 + e) v_n, omega' = -2 mu (1 + e) v_n / r;
 //       its two parts come along as vt_error and spin_error. The floor at small f is the
-//       model's (docs/bench.md): the torque arm r - overlap shortens the spin (~ overlap / r),
+//       model's (docs/bench-dem.md): the torque arm r - overlap shortens the spin (~ overlap / r),
 //       and the unclipped dashpot's pull at the end of the contact, under the cap mu |F_n|,
 //       adds tangential impulse (vt_error 2.6e-4), which partly cancels the arm in the spin.
 //

@@ -18,7 +18,7 @@
 #    <results dir>/pareto.json and pareto.md).
 # bench/run_all runs this for every bench and then the other chart scripts.
 # dem_dense needs LAMMPS (lmp); it is installed here with apt-get when missing.
-# DFCOUPLE_DENSE_STEPS, DFCOUPLE_DENSE_160K=1: see docs/bench.md.
+# DFCOUPLE_DENSE_STEPS, DFCOUPLE_DENSE_160K=1: see docs/bench-dem.md.
 # OMP_NUM_THREADS defaults to 1 (what the benches report as "threads" when it
 # is unset); DFCOUPLE_JOBS (default 2) sets the build's parallelism;
 # DFCOUPLE_WERROR (default ON) is passed to CMake. DFCOUPLE_BENCH_CXX names the
