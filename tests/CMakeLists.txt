@@ -41,6 +41,21 @@ set_property(SOURCE test_package.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   DFCOUPLE_CMAKE_VERSION_PATCH=${PROJECT_VERSION_PATCH}
   DFCOUPLE_CMAKE_VERSION="${PROJECT_VERSION}")
 
+# ---- dem.paths_native: the pair passes' tests (tests/test_dem_paths.cpp) built once more
+# for this machine's processor. The DEM's disc pass has forms for AVX-512 (dem/lane_block.hpp,
+# the square roots in force_pass.hpp) that only a build with such a target compiles, as the
+# benches' -march=native one does; the portable build above compiles the scalar forms.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native DFCOUPLE_HAS_MARCH_NATIVE)
+if(DFCOUPLE_HAS_MARCH_NATIVE)
+  add_executable(dfcouple_tests_native test_dem_paths.cpp)
+  target_link_libraries(dfcouple_tests_native PRIVATE dfcouple::dfcouple dfcouple_catch_main)
+  dfcouple_project_options(dfcouple_tests_native)
+  target_compile_options(dfcouple_tests_native PRIVATE -march=native)
+  add_test(NAME dem.paths_native COMMAND dfcouple_tests_native "[dem][paths]" -w NoTests)
+  set_tests_properties(dem.paths_native PROPERTIES LABELS dem ENVIRONMENT "OMP_NUM_THREADS=1")
+endif()
+
 # ---- package: version round trip, find_package and add_subdirectory consumers
 dfcouple_add_catch(NAME package.version FILTER "[package]" LABELS package)
 dfcouple_add_package_tests()

@@ -25,17 +25,35 @@ namespace {
 constexpr double R0 = 0.01, RHO = 2600;
 using test::rel;
 
-/// Twin domains of one law: `a` takes the vectorized disc pass, `b` the scalar one (its
-/// energy books, which change no force, send it there).
+/// Twin domains of one law without the contact-timing correction (which only the scalar
+/// pass has): `a` takes the vectorized disc pass, `b` the scalar one (its energy books,
+/// which change no force, send it there).
 struct Twins {
-    static DomainOptions books() {
+    static DomainOptions options(bool books) {
         DomainOptions o;
-        o.energy_accounts = true;
+        o.correct_contact_timing = false;
+        o.energy_accounts = books;
         return o;
     }
     const dem::ViscousHooke::params law{1e6, 5e5, 2000, 0.3};
-    Domain<dem::ViscousHooke> a{law, DomainOptions{}}, b{law, books()};
+    Domain<dem::ViscousHooke> a{law, options(false)}, b{law, options(true)};
 };
+
+/// 20 x 20 discs on a jittered square lattice, overlapping their neighbours, with random
+/// velocities and spins, added to both twins.
+void random_pack(Twins& t, unsigned seed) {
+    std::mt19937_64 gen(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 20; ++i) {
+            const Vec2 x((2 * i + 1) * R0 + 0.1 * R0 * u(gen), (2 * j + 1) * R0 + 0.1 * R0 * u(gen));
+            const double r = R0 * (1.02 + 0.03 * u(gen));
+            const Vec2 v(0.05 * u(gen), 0.05 * u(gen));
+            const double w = 5 * u(gen);
+            t.a.add_disc(x, r, RHO, v, w);
+            t.b.add_disc(x, r, RHO, v, w);
+        }
+}
 
 }  // namespace
 
@@ -97,17 +115,7 @@ TEST_CASE("the vectorized disc pass refreshes the stiffness sums as the scalar o
     Twins t;
     Domain<dem::ViscousHooke>& a = t.a;
     Domain<dem::ViscousHooke>& b = t.b;
-    std::mt19937_64 gen(23);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int j = 0; j < 20; ++j)
-        for (int i = 0; i < 20; ++i) {
-            const Vec2 x((2 * i + 1) * R0 + 0.1 * R0 * u(gen), (2 * j + 1) * R0 + 0.1 * R0 * u(gen));
-            const double r = R0 * (1.02 + 0.03 * u(gen));
-            const Vec2 v(0.05 * u(gen), 0.05 * u(gen));
-            const double w = 5 * u(gen);
-            a.add_disc(x, r, RHO, v, w);
-            b.add_disc(x, r, RHO, v, w);
-        }
+    random_pack(t, 23);
     a.compute_forces();
     b.compute_forces();
     const double dt = 0.2 * a.critical_dt();
@@ -173,4 +181,50 @@ TEST_CASE("the vectorized and the scalar disc pass agree on pairs placed just to
     CHECK(b.contact_count() < pairs);
     CHECK(fmax > 1e-3);                     // the dashpots act
     CHECK(df < 1e-9 * fmax);                // rounding only
+}
+
+TEST_CASE("the vectorized disc pass leaves bonded pairs to the bond pass and clears parted pairs as the scalar one",
+          "[dem][paths]") {
+    // Bonded neighbours among touching and parting pairs: the sift (eight candidates at a
+    // time where the build targets AVX-512) must skip the bonded ones, take the touching
+    // ones and clear the records of those that stopped touching, in whole groups of eight
+    // and in the rest of a block alike. The scalar pass (books on) is the reference.
+    Twins t;
+    Domain<dem::ViscousHooke>& a = t.a;
+    Domain<dem::ViscousHooke>& b = t.b;
+    random_pack(t, 41);
+    const dem::BondParams strong{1e4, 1e4, 0, 0};
+    std::size_t bonds = 0;
+    for (std::size_t k = 0; k + 1 < a.body_count(); k += 3)
+        if ((a.position(k + 1) - a.position(k)).norm() < 2.2 * R0 && k % 20 != 19) {
+            a.bond(k, k + 1, strong);
+            bonds = b.bond(k, k + 1, strong);
+        }
+    a.compute_forces();
+    b.compute_forces();
+    const double dt = 0.2 * a.critical_dt();
+    std::size_t lo = a.contact_count(), hi = lo;
+    for (int s = 0; s < 60; ++s) {
+        a.step(dt);
+        b.step(dt);
+        REQUIRE(a.contact_count() == b.contact_count());
+        lo = std::min(lo, a.contact_count());
+        hi = std::max(hi, a.contact_count());
+    }
+    double df = 0, dtq = 0, fscale = 0;
+    for (std::size_t k = 0; k < a.body_count(); ++k) {
+        df = std::max(df, (a.force(k) - b.force(k)).norm());
+        dtq = std::max(dtq, std::abs(a.torque(k) - b.torque(k)));
+        fscale = std::max(fscale, a.force(k).norm());
+    }
+    std::printf("[dem][paths] bonds: %zu bonds (%zu intact), contacts %zu to %zu over 60 steps, max |dF| = %.3e N "
+                "of %.3e N, max |dT| = %.3e N m\n",
+                bonds, a.bond_count(), lo, hi, df, fscale, dtq);
+    CHECK(bonds > 30);
+    CHECK(a.bond_count() == b.bond_count());
+    CHECK(a.bond_count() == bonds);  // strong: none breaks
+    CHECK(hi > lo);                  // pairs part and meet: releases are cleared
+    CHECK(a.contact_count() > 500);
+    CHECK(df < 1e-9 * fscale);
+    CHECK(dtq < 1e-9 * fscale * R0);
 }

@@ -10,7 +10,8 @@
 // the general one over pebbles of any bodies (clumps). Both act through
 // ForceSink::contact_moments; tests/[dem][paths] checks them against each other.
 // The fast one's common case (a law with force_in_frame, no extras; with or without the
-// stiffness sums) computes the touching pairs' frames over arrays of one field each, vectorized (lanes()).
+// stiffness sums) computes the touching pairs' frames over arrays of one field each,
+// vectorized (lanes(); the blocks staged by lane_block.hpp).
 //
 // Threads (OpenMP, when built with it; core/parallel.hpp's parallel::team): the contact
 // list is cut into one fixed chunk per thread where the first body changes; each thread
@@ -34,14 +35,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <type_traits>
 #include <utility>
 #include <vector>
-
-#if defined(__AVX__)
-#include <immintrin.h>
-#endif
 
 #include <fmt/format.h>
 
@@ -53,6 +49,7 @@
 #include "dfcouple/dem/contact_timing.hpp"
 #include "dfcouple/dem/energy_accounts.hpp"
 #include "dfcouple/dem/force_sink.hpp"
+#include "dfcouple/dem/lane_block.hpp"
 #include "dfcouple/dem/law_traits.hpp"
 #include "dfcouple/dem/particles.hpp"
 #include "dfcouple/dem/timestep.hpp"
@@ -237,11 +234,11 @@ private:
         clear(c, flags);
     }
     /// An open pair's all-zero record (state, flags, shear force).
-    static void clear(Pair& c, std::uint8_t& flags) noexcept {
-        c.s = law_state{};
-        flags = 0;
-        set_shear_force<Law>(c, 0);
-    }
+    static void clear(Pair& c, std::uint8_t& flags) noexcept { clear_contact<Law>(c, flags); }
+
+    using Block = LaneBlock<Law>;  ///< the staging of lanes()' blocks (lane_block.hpp)
+    using Sifted = typename Block::Sifted;
+    static constexpr std::size_t lane_block = Block::lane_block;
 
     /// Contacts [c0, c1) when every body is one disc at its centre with the body's index
     /// (Particles::discs): positions and radii are the bodies', the arms lie along the
@@ -398,84 +395,13 @@ private:
         (Banded ? out.s(bj) : S[bj]).add(kn, ks, n, -b.sj[h] * n, 2);
     }
 
-    /// sqrt of v[0, n) in place, correctly rounded as std::sqrt (which the vectorizer does
-    /// not take, since it may set errno): eight at a time with AVX-512, four with AVX. The
-    /// frame's distance is the square root itself, as in discs(), and the normal d / |d|.
-    /// (A distance and normal from a refined reciprocal square root, a few units in the
-    /// last place off, were no faster with clang++ and parted the paths: bench/minimal_set
-    /// found them 1e-4 apart on a block packed just touching, where they agree to 1e-14.)
-    static void sqrt_lanes(real* v, std::size_t n) noexcept {
-        std::size_t k = 0;
-#if defined(__AVX512F__)
-        // (the maskz form: g++ 12 warns of the plain one's undefined pass-through at -O2)
-        for (; k + 8 <= n; k += 8) _mm512_storeu_pd(v + k, _mm512_maskz_sqrt_pd(__mmask8(0xff), _mm512_loadu_pd(v + k)));
-#elif defined(__AVX__)
-        for (; k + 4 <= n; k += 4) _mm256_storeu_pd(v + k, _mm256_sqrt_pd(_mm256_loadu_pd(v + k)));
-#endif
-        for (; k < n; ++k) v[k] = std::sqrt(v[k]);
-    }
-
-    /// Candidates in a block of lanes() (a byte holds a place in it). 128: about 75 touching
-    /// ones, whose arrays (30 kB) stay in the first-level cache; 0.99 of the step against 64
-    /// with clang++ 14, 1.02 for 32.
-    static constexpr std::size_t lane_block = 128;
-    static_assert(lane_block <= 256 && lane_block % 8 == 0);
-    /// What the sift of a lanes() block keeps of each touching candidate, at the next
-    /// free place: d = x_j - x_i, |d|^2, the radii, the bodies, the place in the block (and
-    /// for a lane law the shear force, read with the bodies while the pair is in cache).
-    struct Sifted {
-        alignas(64) real dx[lane_block], dy[lane_block], d2[lane_block], ri[lane_block], rj[lane_block];
-        alignas(64) real shear[lane_block];  ///< a lane law's shear force at the last pass
-        index_t ij[2 * lane_block];  ///< the pair's bodies (i, j) of lane h at 2h, 2h + 1: one 8-byte copy
-        std::uint8_t hit[lane_block];
-    };
-
-    /// The sift of lanes(): candidates [q0, q1) (at most lane_block) into `o` without a
-    /// branch on the (unpredictable) outcome, every candidate written at the next free
-    /// place, which only a touching one advances; the touching count. A pair that
-    /// touched at the last pass and does not now is cleared (this path has no timing
-    /// correction). Its own function, so that its pointers stay in registers (in the
-    /// long body of lanes() they were reloaded from the stack for every candidate).
-    [[gnu::noinline]] static std::size_t sift(Pair* PC, std::uint8_t* FL, const Vec2* X, const real* R, std::size_t q0,
-                                              std::size_t q1, Sifted& o) noexcept {
-        std::size_t nh = 0;
-        // unrolled twice by clang++ (0.98 of the step; g++ 12 gains nothing from it)
-#if defined(__clang__)
-#pragma clang loop unroll_count(2)
-#endif
-        for (std::size_t q = q0; q < q1; ++q) {
-            static_assert(offsetof(Pair, i) == 0 && offsetof(Pair, j) == sizeof(index_t));
-            // the pair's bodies in one 8-byte copy (i then j, as PairContact lays them out)
-            std::uint64_t bodies;
-            std::memcpy(&bodies, &PC[q], sizeof bodies);
-            const index_t i = PC[q].i, j = PC[q].j;
-            const Vec2 d = X[j] - X[i];
-            const real a = R[i], b = R[j];
-            const real reach = a + b;
-            const real d2 = d.squaredNorm();
-            const std::uint8_t flags = FL[q];
-            const unsigned touch = unsigned(d2 < reach * reach) & unsigned(!(flags & bonded_bit));
-            o.hit[nh] = static_cast<std::uint8_t>(q - q0);
-            std::memcpy(o.ij + 2 * nh, &bodies, sizeof bodies);
-            o.dx[nh] = d.x();
-            o.dy[nh] = d.y();
-            o.d2[nh] = d2;
-            o.ri[nh] = a;
-            o.rj[nh] = b;
-            if constexpr (lane_law<Law>) o.shear[nh] = PC[q].s.shear;
-            nh += touch;
-            if (unsigned(flags & touching_bit) > touch) [[unlikely]]
-                clear(PC[q], FL[q]);
-        }
-        return nh;
-    }
-
     /// The disc pass of discs() for a law with force_in_frame, without the extras (the
-    /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates sifted as there; the
-    /// touching ones' data gathered into arrays of one field each (structure of arrays),
-    /// their contact frames computed over those arrays by the compiler's vectorizer (the
-    /// square roots eight or four at a time, sqrt_lanes), then the law and the sums
-    /// contact by contact. The same operations as discs() per contact; the vectorized dot
+    /// common pass; Stiff: with the stiffness sums, every 16th pass): blocks of candidates
+    /// sifted as there, the touching ones' data gathered into arrays of one field each
+    /// (structure of arrays; both steps eight at a time with AVX-512 for a lane law, the
+    /// gather one step after the pass: lane_block.hpp), their contact frames computed over
+    /// those arrays by the compiler's vectorizer (the square roots eight or four at a
+    /// time), then the law and the sums contact by contact. The same operations as discs() per contact; the vectorized dot
     /// products may contract to fused multiply-adds where discs()' do not (rounding only).
     /// A release is never corrected for its timing here (no extras).
     template <bool Banded, bool Stiff>
@@ -518,7 +444,7 @@ private:
         [[maybe_unused]] const BlockFrames frames{ij, ov, nx, ny, si, sj, me, re, dvx, dvy, wi, wj, ux, uy, ti, tj, scale, dt};
         for (std::size_t q0 = c0; q0 < c1; q0 += block) {
             const std::size_t q1 = std::min(c1, q0 + block);
-            const std::size_t nh = sift(PC, FL, X, R, q0, q1, sf);
+            const std::size_t nh = Block::sift(PC, FL, X, R, q0, q1, sf);
             // gather the rest
             const auto gather = [&](auto velocities) {
                 for (std::size_t h = 0; h < nh; ++h) {
@@ -546,12 +472,17 @@ private:
                     mj[h] = M[bj];
                 }
             };
+            const std::size_t nv = (nh + 7) & ~std::size_t(7);  // whole groups of eight
+#if defined(__AVX512F__)
+            if (Block::vector_sift && !Stiff && D.velocities)
+                Block::gather8(V, K, W, M, ij, nv, dvx, dvy, ux, uy, ti, tj, mi, mj);
+            else
+#endif
             if (D.velocities)
                 gather(std::true_type{});
             else
                 gather(std::false_type{});
-            const std::size_t nv = (nh + 7) & ~std::size_t(7);  // whole groups of eight
-            sqrt_lanes(dist, nv);
+            Block::sqrt_lanes(dist, nv);
             // the frames, vectorized
             for (std::size_t h = 0; h < nv; ++h) {
                 // two coincident centres: the normal is +x from the pair's first disc

@@ -4,6 +4,7 @@
 // the hooks under the names the passes use. Touches nothing else.
 #include <concepts>
 #include <cstddef>
+#include <cstdint>
 #include <type_traits>
 
 #include "dfcouple/core/contact.hpp"
@@ -58,6 +59,15 @@ void set_shear_force(C& c, real fs) noexcept {
         (void)fs;  // state.shear holds it
     else
         c.fs = fs;
+}
+
+/// An open pair's all-zero record C (members s and fs): its state, its flags and its
+/// shear force.
+template <class Law, class C>
+void clear_contact(C& c, std::uint8_t& flags) noexcept {
+    c.s = typename Law::state{};
+    flags = 0;
+    set_shear_force<Law>(c, 0);
 }
 
 }  // namespace dfcouple::dem
