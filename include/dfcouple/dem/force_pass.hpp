@@ -231,10 +231,8 @@ private:
     static void open(const Particles& P, const PassSetup<Law>& s, Pair& c, std::uint8_t& flags, const Vec2& d, real d2,
                      const ForceSink& K) noexcept {
         if (d2 > 0 && s.timing) release(P, *s.law, c, d, std::sqrt(d2), K);
-        clear(c, flags);
+        clear_contact<Law>(c, flags);
     }
-    /// An open pair's all-zero record (state, flags, shear force).
-    static void clear(Pair& c, std::uint8_t& flags) noexcept { clear_contact<Law>(c, flags); }
 
     using Block = LaneBlock<Law>;  ///< the staging of lanes()' blocks (lane_block.hpp)
     using Sifted = typename Block::Sifted;
@@ -401,8 +399,9 @@ private:
     /// (structure of arrays; both steps eight at a time with AVX-512 for a lane law, the
     /// gather one step after the pass: lane_block.hpp), their contact frames computed over
     /// those arrays by the compiler's vectorizer (the square roots eight or four at a
-    /// time), then the law and the sums contact by contact. The same operations as discs() per contact; the vectorized dot
-    /// products may contract to fused multiply-adds where discs()' do not (rounding only).
+    /// time), then the law and the sums contact by contact. The same operations as discs()
+    /// per contact; the vectorized dot products may contract to fused multiply-adds where
+    /// discs()' do not (rounding only).
     /// A release is never corrected for its timing here (no extras).
     template <bool Banded, bool Stiff>
     [[gnu::noinline]] static std::size_t lanes(Particles& P, ContactList<Law>& C, const PassSetup<Law>& s,
@@ -473,15 +472,22 @@ private:
                 }
             };
             const std::size_t nv = (nh + 7) & ~std::size_t(7);  // whole groups of eight
+            // eight lanes at a time where it applies (not the spins with their kicks, which
+            // only the stiffness sums read: wi, wj stay as they are, their lanes unread)
+            bool gathered = false;
 #if defined(__AVX512F__)
-            if (Block::vector_sift && !Stiff && D.velocities)
-                Block::gather8(V, K, W, M, ij, nv, dvx, dvy, ux, uy, ti, tj, mi, mj);
-            else
+            if constexpr (Block::vector_sift && !Stiff)
+                if (D.velocities) {
+                    Block::gather8(V, K, W, M, ij, nv, dvx, dvy, ux, uy, ti, tj, mi, mj);
+                    gathered = true;
+                }
 #endif
-            if (D.velocities)
-                gather(std::true_type{});
-            else
-                gather(std::false_type{});
+            if (!gathered) {
+                if (D.velocities)
+                    gather(std::true_type{});
+                else
+                    gather(std::false_type{});
+            }
             Block::sqrt_lanes(dist, nv);
             // the frames, vectorized
             for (std::size_t h = 0; h < nv; ++h) {

@@ -42,8 +42,8 @@ struct LaneBlock {
     /// Two halves into one vector. (Here and below the maskz forms of the intrinsics with a
     /// full mask: g++ 12 warns, as an error, of the plain ones' undefined pass-through at
     /// -O2; the same instructions.)
-    [[gnu::always_inline]] static inline __m512d join(__m512d lo, __m256d hi, int) noexcept {
-        return _mm512_maskz_insertf64x4(__mmask8(0xff), lo, hi, 1);
+    [[gnu::always_inline]] static inline __m512d join(__m256d lo, __m256d hi) noexcept {
+        return _mm512_maskz_insertf64x4(__mmask8(0xff), _mm512_castpd256_pd512(lo), hi, 1);
     }
     static inline __m512i even_lanes() noexcept { return _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14); }
     static inline __m512i odd_lanes() noexcept { return _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15); }
@@ -55,7 +55,7 @@ struct LaneBlock {
         const __m128d a67 = _mm_loadh_pd(_mm_load_sd(A + b[6]), A + b[7]);
         const __m256d lo = _mm256_insertf128_pd(_mm256_castpd128_pd256(a01), a23, 1);
         const __m256d hi = _mm256_insertf128_pd(_mm256_castpd128_pd256(a45), a67, 1);
-        return join(_mm512_castpd256_pd512(lo), hi, 1);
+        return join(lo, hi);
     }
     /// The pairs (A[2 b[k]], A[2 b[k] + 1]) of an array of Vec2 (a centre, a velocity), each
     /// one 16-byte load, regrouped into the lanes' first and second components.
@@ -64,8 +64,8 @@ struct LaneBlock {
             return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(A + 2 * std::size_t(u))),
                                         _mm_loadu_pd(A + 2 * std::size_t(v)), 1);
         };
-        const __m512d lo = join(_mm512_castpd256_pd512(two(b[0], b[1])), two(b[2], b[3]), 1);
-        const __m512d hi = join(_mm512_castpd256_pd512(two(b[4], b[5])), two(b[6], b[7]), 1);
+        const __m512d lo = join(two(b[0], b[1]), two(b[2], b[3]));
+        const __m512d hi = join(two(b[4], b[5]), two(b[6], b[7]));
         x = _mm512_permutex2var_pd(lo, even_lanes(), hi);
         y = _mm512_permutex2var_pd(lo, odd_lanes(), hi);
     }
